@@ -1,0 +1,2 @@
+//! (stub) Loading the whole shared catalogue.
+fn main() {}

@@ -1,0 +1,1 @@
+//! The download from the ThrustCurve.org API. (Owned by the download work; stub.)

@@ -1,0 +1,27 @@
+//! # rocketgram-io: every file format and the download
+//!
+//! The only crate of rocketgram that touches the file system or the network.
+//!
+//! - [`motor_file`]: the parsed content of one motor data file ([`MotorFile`]), shared by
+//!   - [`eng`]: the RASP `.eng` parser, and
+//!   - [`rse`]: the RockSim `.rse` (XML) parser;
+//! - [`delays`]: the delay field of both formats;
+//! - [`metadata`]: ThrustCurve.org's `motors_metadata.json`, `simfile_to_motor.json`,
+//!   `manufacturers.json`;
+//! - [`catalog`]: a catalogue directory tree loaded and indexed;
+//! - [`fetch`]: the download from the ThrustCurve.org API;
+//! - [`atomic`]: writing files atomically (temporary file, then rename).
+#![warn(missing_docs)]
+
+pub mod atomic;
+pub mod catalog;
+pub mod delays;
+pub mod eng;
+pub mod error;
+pub mod fetch;
+pub mod metadata;
+pub mod motor_file;
+pub mod rse;
+
+pub use error::{Error, Location, Result};
+pub use motor_file::{FileFormat, MotorFile, Warning, WarningKind, read_motor_file};

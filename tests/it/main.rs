@@ -1,0 +1,37 @@
+//! Integration tests of rocketgram, one binary (`cargo test -p rocketgram-tests`).
+//!
+//! Tests that need the real ThrustCurve.org catalogue read it from `$ROCKETGRAM_CATALOG`, else
+//! from `../shared/catalog/thrustcurve.org` beside the repository. It is never copied into the
+//! repository.
+
+mod catalog;
+mod fetch;
+mod parsers;
+
+use std::path::PathBuf;
+
+/// The repository root.
+pub fn repo_root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ has a parent")
+        .to_owned()
+}
+
+/// Hand-written fixture files of this repository (`tests/fixtures`).
+pub fn fixture(name: &str) -> PathBuf {
+    repo_root().join("tests/fixtures").join(name)
+}
+
+/// The shared real catalogue; panics with instructions when it is missing.
+pub fn shared_catalog() -> PathBuf {
+    let dir = std::env::var_os("ROCKETGRAM_CATALOG")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| repo_root().join("../shared/catalog/thrustcurve.org"));
+    assert!(
+        dir.join("AeroTech").is_dir(),
+        "the real catalogue is not at {} (set ROCKETGRAM_CATALOG to the ThrustCurve.org folder)",
+        dir.display()
+    );
+    dir
+}
