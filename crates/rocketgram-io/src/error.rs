@@ -78,6 +78,17 @@ pub enum Error {
         /// What went wrong, with a hint when offline.
         reason: String,
     },
+    /// A manufacturer asked for is not one the ThrustCurve.org API knows.
+    #[error(
+        "unknown manufacturer \"{given}\"; ThrustCurve.org knows (name or abbreviation): {}",
+        known.join(", ")
+    )]
+    UnknownManufacturer {
+        /// The name as given.
+        given: String,
+        /// Every known manufacturer, as `name (abbrev)`.
+        known: Vec<String>,
+    },
     /// The core rejected a value.
     #[error(transparent)]
     Core(#[from] rocketgram_core::Error),
