@@ -14,6 +14,12 @@ pub enum Error {
         /// Human-readable allowed range, e.g. `finite and > 0 kg`.
         allowed: &'static str,
     },
+    /// A spline cannot be fitted through the given support points.
+    #[error("invalid spline: {reason}")]
+    InvalidSpline {
+        /// Why.
+        reason: String,
+    },
     /// A thrust curve cannot be used.
     #[error("invalid thrust curve: {reason}")]
     InvalidCurve {

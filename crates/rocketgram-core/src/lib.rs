@@ -8,12 +8,18 @@
 //! obvious). The physics is specified in `shared/docs/physics.md`.
 //!
 //! - [`motor`]: thrust curves ([`ThrustCurve`]), impulse classes ([`ImpulseClass`]), delays
-//!   ([`Delays`]) and the motor itself ([`Motor`]).
+//!   ([`Delays`]) and the motor itself ([`Motor`]);
+//! - [`levels`]: round (1-2-5) target values for level lines;
+//! - [`contour`]: level lines of a surface traced from a grid and refined on the surface;
+//! - [`spline`]: parametric cubic splines through support points, as Bézier segments.
 #![warn(missing_docs)]
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
+pub mod contour;
 pub mod error;
+pub mod levels;
 pub mod motor;
+pub mod spline;
 
 pub use error::{Error, Result};
 pub use motor::{Delays, ImpulseClass, MassCurve, Motor, ThrustCurve};

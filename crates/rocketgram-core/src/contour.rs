@@ -1,0 +1,493 @@
+//! Level lines `f(x, y) = c` of a smooth surface, traced from a grid and refined on the surface.
+//!
+//! Works in plot coordinates: the unit square `[0, 1]²`, which the caller maps to its axes
+//! (linear in mass, linear or logarithmic in `K`). Steps:
+//!
+//! 1. Marching squares on the grid finds the cells the line crosses and chains them into
+//!    polylines; a line that leaves the chart and comes back becomes several pieces, and a target
+//!    outside the grid's values gives no piece at all.
+//! 2. Each piece gets `support_points` points equally spaced by arc length (so steep parts get as
+//!    many points as flat ones), each refined on the true surface by a bracketing root finder
+//!    (Illinois regula falsi) along the local normal — end points along their chart edge — to
+//!    `|f - c| <= tol |c|`.
+//! 3. A parametric cubic spline through them becomes Bézier segments ([`crate::spline`]); the
+//!    worst relative deviation of the true surface at the segment midpoints is reported.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::Result;
+use crate::spline::{Bezier, Point, bezier_spline};
+
+/// Values of a surface on a regular grid over the unit square.
+///
+/// `values[j * nx + i]` is the value at `(i / (nx - 1), j / (ny - 1))`; non-finite values mark
+/// points where the surface is not defined.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridValues<'a> {
+    /// Number of grid columns (x), >= 2.
+    pub nx: usize,
+    /// Number of grid rows (y), >= 2.
+    pub ny: usize,
+    /// Row-major values, `nx * ny` of them.
+    pub values: &'a [f64],
+}
+
+/// Settings of the tracer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TraceOptions {
+    /// Support points per piece (at least 2).
+    pub support_points: usize,
+    /// Relative tolerance of the refined support points, `|f - c| <= tol |c|`.
+    pub rel_tol: f64,
+}
+
+impl Default for TraceOptions {
+    fn default() -> Self {
+        Self {
+            support_points: 40,
+            rel_tol: 1e-9,
+        }
+    }
+}
+
+/// One connected piece of a level line in plot coordinates.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LevelPiece {
+    /// Support points on the surface, in order along the line.
+    pub support: Vec<Point>,
+    /// Bézier segments of the spline through them (`support.len() - 1`).
+    pub segments: Vec<Bezier>,
+    /// Worst `|f - c| / |c|` of the true surface at the segment midpoints.
+    pub max_rel_deviation: f64,
+    /// Whether the piece is a closed loop.
+    pub closed: bool,
+}
+
+/// Grid edge: horizontal from node `(i, j)` to `(i + 1, j)`, or vertical to `(i, j + 1)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+enum Edge {
+    H(usize, usize),
+    V(usize, usize),
+}
+
+struct Marching<'a> {
+    grid: &'a GridValues<'a>,
+    target: f64,
+}
+
+impl Marching<'_> {
+    fn value(&self, i: usize, j: usize) -> f64 {
+        self.grid.values[j * self.grid.nx + i]
+    }
+
+    fn node(&self, i: usize, j: usize) -> Point {
+        [
+            i as f64 / (self.grid.nx - 1) as f64,
+            j as f64 / (self.grid.ny - 1) as f64,
+        ]
+    }
+
+    fn ends(edge: Edge) -> ((usize, usize), (usize, usize)) {
+        match edge {
+            Edge::H(i, j) => ((i, j), (i + 1, j)),
+            Edge::V(i, j) => ((i, j), (i, j + 1)),
+        }
+    }
+
+    /// Where the linear interpolant crosses the target on `edge`, if it does.
+    fn crossing(&self, edge: Edge) -> Option<Point> {
+        let ((i0, j0), (i1, j1)) = Self::ends(edge);
+        let (v0, v1) = (self.value(i0, j0), self.value(i1, j1));
+        if !(v0.is_finite() && v1.is_finite()) || (v0 >= self.target) == (v1 >= self.target) {
+            return None;
+        }
+        let w = (self.target - v0) / (v1 - v0);
+        let (p0, p1) = (self.node(i0, j0), self.node(i1, j1));
+        Some([p0[0] + w * (p1[0] - p0[0]), p0[1] + w * (p1[1] - p0[1])])
+    }
+
+    /// Segments of the level line inside cell `(i, j)`, as pairs of crossed edges.
+    fn cell_segments(&self, i: usize, j: usize, out: &mut Vec<(Edge, Edge)>) {
+        let edges = [
+            Edge::H(i, j),
+            Edge::V(i + 1, j),
+            Edge::H(i, j + 1),
+            Edge::V(i, j),
+        ];
+        let crossed: Vec<Edge> = edges
+            .iter()
+            .copied()
+            .filter(|&e| self.crossing(e).is_some())
+            .collect();
+        match crossed.len() {
+            2 => out.push((crossed[0], crossed[1])),
+            4 => {
+                // Saddle: the cell centre (mean of the corners) decides which corners connect.
+                let corners = [
+                    self.value(i, j),
+                    self.value(i + 1, j),
+                    self.value(i + 1, j + 1),
+                    self.value(i, j + 1),
+                ];
+                let centre_above = corners.iter().sum::<f64>() / 4.0 >= self.target;
+                let first_above = corners[0] >= self.target;
+                let [bottom, right, top, left] = edges;
+                if centre_above == first_above {
+                    // Corners 0 and 2 join through the centre: cut off corners 1 and 3.
+                    out.push((bottom, right));
+                    out.push((top, left));
+                } else {
+                    out.push((left, bottom));
+                    out.push((right, top));
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// Polylines of crossed edges, each a chain of edges in order; bool = closed loop.
+    fn chains(&self) -> Vec<(Vec<Edge>, bool)> {
+        use std::collections::BTreeMap;
+        let (nx, ny) = (self.grid.nx, self.grid.ny);
+        let mut segments = Vec::new();
+        for j in 0..ny - 1 {
+            for i in 0..nx - 1 {
+                self.cell_segments(i, j, &mut segments);
+            }
+        }
+        let mut neighbours: BTreeMap<Edge, Vec<usize>> = BTreeMap::new();
+        for (k, &(a, b)) in segments.iter().enumerate() {
+            neighbours.entry(a).or_default().push(k);
+            neighbours.entry(b).or_default().push(k);
+        }
+        let mut used = vec![false; segments.len()];
+        let mut chains = Vec::new();
+        let walk = |start: Edge, used: &mut Vec<bool>| -> Vec<Edge> {
+            let mut chain = vec![start];
+            let mut at = start;
+            while let Some(&k) = neighbours[&at].iter().find(|&&k| !used[k]) {
+                used[k] = true;
+                let (a, b) = segments[k];
+                at = if a == at { b } else { a };
+                chain.push(at);
+            }
+            chain
+        };
+        // Open pieces start at an edge with one segment (the chart boundary, or the border of
+        // an undefined region); what remains are closed loops.
+        let starts: Vec<Edge> = neighbours
+            .iter()
+            .filter(|(_, ks)| ks.len() == 1)
+            .map(|(&e, _)| e)
+            .collect();
+        for start in starts {
+            if neighbours[&start].iter().any(|&k| !used[k]) {
+                chains.push((walk(start, &mut used), false));
+            }
+        }
+        for k in 0..segments.len() {
+            if !used[k] {
+                chains.push((walk(segments[k].0, &mut used), true));
+            }
+        }
+        chains
+    }
+}
+
+/// Illinois regula falsi on `[a, b]` with `g(a)`, `g(b)` of opposite signs.
+fn illinois(
+    g: &dyn Fn(f64) -> Option<f64>,
+    a: f64,
+    b: f64,
+    ga: f64,
+    gb: f64,
+    tol: f64,
+) -> Option<f64> {
+    let (mut a, mut b, mut ga, mut gb) = (a, b, ga, gb);
+    let mut side = 0i8;
+    for _ in 0..100 {
+        let x = (a * gb - b * ga) / (gb - ga);
+        let gx = g(x)?;
+        if gx.abs() <= tol || (b - a).abs() <= 1e-15 {
+            return Some(x);
+        }
+        if (gx > 0.0) == (gb > 0.0) {
+            b = x;
+            gb = gx;
+            if side == 1 {
+                ga *= 0.5;
+            }
+            side = 1;
+        } else {
+            a = x;
+            ga = gx;
+            if side == -1 {
+                gb *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    None
+}
+
+/// Length of the part of the line `p + λ d` inside the unit square for `λ >= 0`.
+fn reach_inside(p: Point, d: Point) -> f64 {
+    let mut reach = f64::INFINITY;
+    for k in 0..2 {
+        if d[k] > 0.0 {
+            reach = reach.min((1.0 - p[k]) / d[k]);
+        } else if d[k] < 0.0 {
+            reach = reach.min(-p[k] / d[k]);
+        }
+    }
+    reach.max(0.0)
+}
+
+/// Refines `p` onto the level `target` along direction `dir` (unit), searching up to `max_reach`.
+fn refine_along(
+    f: &dyn Fn(f64, f64) -> Option<f64>,
+    target: f64,
+    tol: f64,
+    p: Point,
+    dir: Point,
+    first_reach: f64,
+    max_reach: f64,
+) -> Option<Point> {
+    let at = |l: f64| [p[0] + l * dir[0], p[1] + l * dir[1]];
+    let g = |l: f64| {
+        let q = at(l);
+        f(q[0], q[1]).map(|v| v - target).filter(|v| v.is_finite())
+    };
+    let g0 = g(0.0)?;
+    if g0.abs() <= tol {
+        return Some(p);
+    }
+    let (fwd, back) = (reach_inside(p, dir), reach_inside(p, [-dir[0], -dir[1]]));
+    let mut reach = first_reach;
+    loop {
+        let (lo, hi) = (-reach.min(back), reach.min(fwd));
+        let (glo, ghi) = (g(lo), g(hi));
+        // Prefer the bracket on the side nearer to p's own sign change.
+        if let Some(gh) = ghi.filter(|gh| (*gh > 0.0) != (g0 > 0.0)) {
+            return illinois(&g, 0.0, hi, g0, gh, tol).map(at);
+        }
+        if let Some(gl) = glo.filter(|gl| (*gl > 0.0) != (g0 > 0.0)) {
+            return illinois(&g, lo, 0.0, gl, g0, tol).map(at);
+        }
+        if reach >= max_reach || (reach >= fwd && reach >= back) {
+            return None;
+        }
+        reach *= 2.0;
+    }
+}
+
+/// Direction along the chart edge on which boundary point `p` lies (None if not on an edge).
+fn boundary_direction(p: Point) -> Option<Point> {
+    const EPS: f64 = 1e-12;
+    if p[0] <= EPS || p[0] >= 1.0 - EPS {
+        Some([0.0, 1.0])
+    } else if p[1] <= EPS || p[1] >= 1.0 - EPS {
+        Some([1.0, 0.0])
+    } else {
+        None
+    }
+}
+
+/// Resamples a polyline to `n` points equally spaced by arc length; also returns unit normals.
+fn resample(line: &[Point], n: usize) -> Vec<(Point, Point)> {
+    let mut cum = vec![0.0];
+    for w in line.windows(2) {
+        let d = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+        cum.push(cum[cum.len() - 1] + d);
+    }
+    let total = cum[cum.len() - 1];
+    let mut out = Vec::with_capacity(n);
+    let mut seg = 0;
+    for k in 0..n {
+        let s = total * k as f64 / (n - 1) as f64;
+        while seg + 2 < cum.len() && cum[seg + 1] < s {
+            seg += 1;
+        }
+        let (a, b) = (line[seg], line[seg + 1]);
+        let len = cum[seg + 1] - cum[seg];
+        let w = if len > 0.0 {
+            ((s - cum[seg]) / len).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let p = [a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1])];
+        let t = [b[0] - a[0], b[1] - a[1]];
+        let tn = t[0].hypot(t[1]).max(f64::MIN_POSITIVE);
+        out.push((p, [-t[1] / tn, t[0] / tn]));
+    }
+    out
+}
+
+/// Traces the level line `f = target` from grid values, refined on `f` itself.
+///
+/// `f(x, y)` evaluates the true surface at plot coordinates in the unit square (`None` where it
+/// is not defined). Returns no pieces when the target lies outside the grid's values.
+///
+/// # Errors
+/// Only if a spline cannot be fitted (which the support-point clean-up prevents in practice).
+pub fn trace_level(
+    f: &dyn Fn(f64, f64) -> Option<f64>,
+    grid: &GridValues<'_>,
+    target: f64,
+    options: &TraceOptions,
+) -> Result<Vec<LevelPiece>> {
+    if grid.nx < 2 || grid.ny < 2 || grid.values.len() != grid.nx * grid.ny || !target.is_finite() {
+        return Ok(Vec::new());
+    }
+    let marching = Marching { grid, target };
+    let tol = options.rel_tol * target.abs().max(f64::MIN_POSITIVE);
+    let cell = 1.0 / ((grid.nx.max(grid.ny) - 1) as f64);
+    let n_support = options.support_points.max(2);
+    let mut pieces = Vec::new();
+    for (edges, closed) in marching.chains() {
+        let line: Vec<Point> = edges.iter().filter_map(|&e| marching.crossing(e)).collect();
+        if line.len() < 2 {
+            continue;
+        }
+        let mut support: Vec<Point> = Vec::with_capacity(n_support);
+        for (k, (p, normal)) in resample(&line, n_support).into_iter().enumerate() {
+            let at_end = !closed && (k == 0 || k == n_support - 1);
+            let refined = match boundary_direction(p).filter(|_| at_end) {
+                Some(dir) => refine_along(f, target, tol, p, dir, 0.5 * cell, 4.0 * cell),
+                None => refine_along(f, target, tol, p, normal, 0.5 * cell, 4.0 * cell),
+            };
+            if let Some(q) = refined {
+                // Drop points that refined onto (almost) the same spot as their predecessor.
+                let far_enough = support
+                    .last()
+                    .is_none_or(|l: &Point| (q[0] - l[0]).hypot(q[1] - l[1]) > 1e-9 * cell);
+                if far_enough {
+                    support.push(q);
+                }
+            }
+        }
+        if support.len() < 2 {
+            continue;
+        }
+        let segments = bezier_spline(&support)?;
+        let max_rel_deviation = segments
+            .iter()
+            .map(|seg| {
+                let [x, y] = seg.at(0.5);
+                f(x, y).map_or(f64::INFINITY, |v| ((v - target) / target).abs())
+            })
+            .fold(0.0, f64::max);
+        pieces.push(LevelPiece {
+            support,
+            segments,
+            max_rel_deviation,
+            closed,
+        });
+    }
+    Ok(pieces)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample(f: &dyn Fn(f64, f64) -> Option<f64>, n: usize) -> Vec<f64> {
+        let mut v = Vec::with_capacity(n * n);
+        for j in 0..n {
+            for i in 0..n {
+                let (x, y) = (i as f64 / (n - 1) as f64, j as f64 / (n - 1) as f64);
+                v.push(f(x, y).unwrap_or(f64::NAN));
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn circle_quadrant_is_traced_exactly() {
+        // f = x² + y²: the level c is a quarter circle of radius sqrt(c) from edge to edge.
+        let f = |x: f64, y: f64| Some(x * x + y * y);
+        let values = sample(&f, 17);
+        let grid = GridValues {
+            nx: 17,
+            ny: 17,
+            values: &values,
+        };
+        let pieces = trace_level(&f, &grid, 0.5, &TraceOptions::default()).unwrap();
+        assert_eq!(pieces.len(), 1);
+        let piece = &pieces[0];
+        assert!(!piece.closed);
+        assert_eq!(piece.support.len(), 40);
+        for p in &piece.support {
+            assert!((p[0] * p[0] + p[1] * p[1] - 0.5).abs() <= 1e-9 * 0.5);
+        }
+        // End points lie on the chart edges x = 0 and y = 0 at radius sqrt(0.5).
+        let r = 0.5f64.sqrt();
+        let (a, b) = (piece.support[0], piece.support[39]);
+        let on_axis = |p: Point| {
+            (p[0].abs() < 1e-12 && (p[1] - r).abs() < 1e-9)
+                || (p[1].abs() < 1e-12 && (p[0] - r).abs() < 1e-9)
+        };
+        assert!(on_axis(a) && on_axis(b));
+        assert!(
+            piece.max_rel_deviation < 1e-5,
+            "{}",
+            piece.max_rel_deviation
+        );
+        // Equal arc-length spacing: neighbouring chords agree within a few percent.
+        let chords: Vec<f64> = piece
+            .support
+            .windows(2)
+            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+            .collect();
+        let mean = chords.iter().sum::<f64>() / chords.len() as f64;
+        assert!(chords.iter().all(|c| (c / mean - 1.0).abs() < 0.05));
+    }
+
+    #[test]
+    fn closed_loop_and_out_of_range_target() {
+        // A bump centred in the chart: its level 0.5 is a closed circle of radius 0.3.
+        let f = |x: f64, y: f64| {
+            let r2 = (x - 0.5).powi(2) + (y - 0.5).powi(2);
+            Some((-r2 / 0.09 * 0.5f64.ln().abs()).exp())
+        };
+        let values = sample(&f, 33);
+        let grid = GridValues {
+            nx: 33,
+            ny: 33,
+            values: &values,
+        };
+        let pieces = trace_level(&f, &grid, 0.5, &TraceOptions::default()).unwrap();
+        assert_eq!(pieces.len(), 1);
+        assert!(pieces[0].closed);
+        for p in &pieces[0].support {
+            let r = (p[0] - 0.5).hypot(p[1] - 0.5);
+            assert!((r - 0.3).abs() < 1e-8, "r = {r}");
+        }
+        assert!(
+            trace_level(&f, &grid, 2.0, &TraceOptions::default())
+                .unwrap()
+                .is_empty()
+        );
+    }
+
+    #[test]
+    fn line_leaving_and_reentering_is_two_pieces() {
+        // f = y - 0.3 sin(2 pi x) - 0.95 at level 0: the wave leaves through the top edge.
+        let f =
+            |x: f64, y: f64| Some(y + 0.3 * (2.0 * std::f64::consts::PI * x).sin() - 0.95 + 1.0);
+        let values = sample(&f, 25);
+        let grid = GridValues {
+            nx: 25,
+            ny: 25,
+            values: &values,
+        };
+        let pieces = trace_level(&f, &grid, 1.0, &TraceOptions::default()).unwrap();
+        assert_eq!(pieces.len(), 2, "{}", pieces.len());
+        for piece in &pieces {
+            assert!(piece.max_rel_deviation < 1e-4);
+            for p in &piece.support {
+                assert!((f(p[0], p[1]).unwrap() - 1.0).abs() <= 1e-9);
+            }
+        }
+    }
+}
