@@ -9,12 +9,14 @@
 //!
 //! - [`motor`]: thrust curves ([`ThrustCurve`]), impulse classes ([`ImpulseClass`]), delays
 //!   ([`Delays`]) and the motor itself ([`Motor`]);
+//! - [`axis`]: chart axes (linear or logarithmic) and their grids;
 //! - [`levels`]: round (1-2-5) target values for level lines;
 //! - [`contour`]: level lines of a surface traced from a grid and refined on the surface;
 //! - [`spline`]: parametric cubic splines through support points, as Bézier segments.
 #![warn(missing_docs)]
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
+pub mod axis;
 pub mod contour;
 pub mod error;
 pub mod levels;
