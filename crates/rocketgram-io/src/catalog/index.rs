@@ -56,6 +56,9 @@ pub(crate) fn norm_manufacturer(s: &str) -> String {
         .collect()
 }
 
+/// A lookup step of [`Catalog::find_in`]: does the motor match the normalised query?
+type MatchFn = fn(&CatalogMotor, &str) -> bool;
+
 /// Motor indices by normalised key.
 #[derive(Debug, Default)]
 pub(super) struct Index {
@@ -105,7 +108,11 @@ impl Catalog {
     /// ignored (`aerotech`, `AMW`, `Public Missiles Ltd`, `R.A.T.T. Works`).
     #[must_use]
     pub fn by_manufacturer(&self, manufacturer: &str) -> Vec<&CatalogMotor> {
-        self.pick(self.index.manufacturer.get(&norm_manufacturer(manufacturer)))
+        self.pick(
+            self.index
+                .manufacturer
+                .get(&norm_manufacturer(manufacturer)),
+        )
     }
 
     /// Motors with this designation (case-insensitive, `-` ignored); several manufacturers may
@@ -177,7 +184,7 @@ impl Catalog {
             }
             None => self.motors.iter().collect(),
         };
-        let steps: [(&str, fn(&CatalogMotor, &str) -> bool); 3] = [
+        let steps: [(&str, MatchFn); 3] = [
             ("designation", |m, q| norm_name(&m.designation) == q),
             ("common name", |m, q| norm_name(&m.common_name) == q),
             ("designation prefix", |m, q| {
@@ -218,12 +225,7 @@ fn list(motors: &[&CatalogMotor]) -> String {
     s.join(", ")
 }
 
-fn ambiguous(
-    query: &str,
-    what: &str,
-    hits: &[&CatalogMotor],
-    manufacturer: Option<&str>,
-) -> Error {
+fn ambiguous(query: &str, what: &str, hits: &[&CatalogMotor], manufacturer: Option<&str>) -> Error {
     let one_maker = hits.iter().all(|m| m.manufacturer == hits[0].manufacturer);
     let same_name = hits
         .iter()
@@ -252,7 +254,10 @@ fn not_found(query: &str, q: &str, pool: &[&CatalogMotor], manufacturer: Option<
             (d, *m)
         })
         .collect();
-    scored.sort_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.designation.cmp(&b.1.designation)));
+    scored.sort_by(|a, b| {
+        a.0.cmp(&b.0)
+            .then_with(|| a.1.designation.cmp(&b.1.designation))
+    });
     let closest: Vec<&CatalogMotor> = scored.iter().take(5).map(|(_, m)| *m).collect();
     let within = manufacturer.map_or(String::new(), |m| format!(" of {m}"));
     Error::MotorLookup(format!(

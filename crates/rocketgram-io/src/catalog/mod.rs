@@ -28,7 +28,7 @@ use crate::motor_file::{FileFormat, MotorFile, WarningKind, read_motor_file};
 
 pub use index::{DIAMETER_TOLERANCE_MM, Filter};
 pub use locate::{CATALOG_ENV, DEFAULT_CATALOG_DIR, has_motor_files, locate_catalog};
-pub use motor::{CatalogCurve, CatalogMotor};
+pub use motor::{CatalogCurve, CatalogMotor, IMPULSE_MISMATCH_FRACTION};
 
 use index::Index;
 
@@ -251,7 +251,10 @@ impl Catalog {
 /// All `.eng` / `.rse` files below `root` (sorted), each with its manufacturer folder (the first
 /// path component below `root`; empty for files directly in `root`). Hidden entries are skipped;
 /// unreadable subfolders are reported in `rejected`.
-fn collect_motor_files(root: &Path, rejected: &mut Vec<Rejected>) -> Result<Vec<(PathBuf, String)>> {
+fn collect_motor_files(
+    root: &Path,
+    rejected: &mut Vec<Rejected>,
+) -> Result<Vec<(PathBuf, String)>> {
     const MAX_DEPTH: usize = 8;
     let mut found = Vec::new();
     let mut stack: Vec<(PathBuf, String, usize)> = vec![(root.to_owned(), String::new(), 0)];

@@ -52,12 +52,28 @@ const PML: &str = "Public Missiles Ltd";
 fn tiny_catalog() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    write(d, &format!("{PML}/G80_aa01.eng"), "G80T;PML;29;150;7;0.05;0.1");
-    write(d, &format!("{PML}/G80_aa02.rse"), "G80T;PML;29;100;7;0.06;0.12");
-    write(d, &format!("{PML}/G80_aa03.eng"), "G80;PML;29;100;7;0.07;0.14");
+    write(
+        d,
+        &format!("{PML}/G80_aa01.eng"),
+        "G80T;PML;29;150;7;0.05;0.1",
+    );
+    write(
+        d,
+        &format!("{PML}/G80_aa02.rse"),
+        "G80T;PML;29;100;7;0.06;0.12",
+    );
+    write(
+        d,
+        &format!("{PML}/G80_aa03.eng"),
+        "G80;PML;29;100;7;0.07;0.14",
+    );
     write(d, "AeroTech/G80_bb01.eng", "G80T;AT;29;108;4-7-10;0.05;0.1");
     write(d, "AeroTech/G80_bb02.eng", "G80T;AT;29;120;4-7-10;0.05;0.1");
-    write(d, "AeroTech/G80_bb03.eng", "G80-OLD;AT;29;115;4-7-10;0.05;0.1");
+    write(
+        d,
+        "AeroTech/G80_bb03.eng",
+        "G80-OLD;AT;29;115;4-7-10;0.05;0.1",
+    );
     write(d, "AeroTech/H99_cc01.eng", "H99X;AT;38;300;P;0.1;0.2");
     write(d, "AeroTech/notes.txt", "not a motor file");
     let motor = |id: &str, maker: &str, abbrev: &str, des: &str, common: &str, delays: &str| {
@@ -74,7 +90,14 @@ fn tiny_catalog() -> tempfile::TempDir {
         metadata::MOTORS_FILE,
         &format!(
             r#"{{"motors": {{ {}, {}, {} }} }}"#,
-            motor("m1", "Public Missiles, Ltd.", "PML", "G80T", "G80", "6,10,14"),
+            motor(
+                "m1",
+                "Public Missiles, Ltd.",
+                "PML",
+                "G80T",
+                "G80",
+                "6,10,14"
+            ),
             motor("m2", "AeroTech", "AeroTech", "G80T", "G80", "4,7,10"),
             motor("m3", "AeroTech", "AeroTech", "G80-OLD", "G80", "4,7,10")
         ),
@@ -120,7 +143,10 @@ fn groups_by_motor_id_and_selects_by_source_then_format() {
     let dir = tiny_catalog();
     let cat = open(dir.path());
     let stats = cat.stats();
-    assert_eq!((stats.motor_files, stats.loaded, stats.rejected_motor_files), (7, 7, 0));
+    assert_eq!(
+        (stats.motor_files, stats.loaded, stats.rejected_motor_files),
+        (7, 7, 0)
+    );
     assert_eq!((stats.motors, stats.motors_with_metadata), (4, 3));
     let pml = cat.find_in("G80T", Some("PML")).unwrap();
     assert_eq!(pml.motor_id.as_deref(), Some("m1"));
@@ -154,7 +180,11 @@ fn metadata_impulse_mismatch_is_warned_per_curve() {
     assert_eq!(warned, ["G80_aa01.eng"]);
     // AeroTech: 108 (8 %) and 120 (20 %).
     let at = cat.find_in("G80T", Some("AeroTech")).unwrap();
-    let n: Vec<usize> = at.curves().iter().map(|c| c.catalog_warnings.len()).collect();
+    let n: Vec<usize> = at
+        .curves()
+        .iter()
+        .map(|c| c.catalog_warnings.len())
+        .collect();
     assert_eq!(n, [0, 1]);
     assert_eq!(
         cat.stats().catalog_warnings,
@@ -166,7 +196,12 @@ fn metadata_impulse_mismatch_is_warned_per_curve() {
 fn manufacturer_spellings_all_find_the_motor() {
     let dir = tiny_catalog();
     let cat = open(dir.path());
-    for name in ["Public Missiles Ltd", "Public Missiles, Ltd.", "pml", "PUBLIC MISSILES LTD."] {
+    for name in [
+        "Public Missiles Ltd",
+        "Public Missiles, Ltd.",
+        "pml",
+        "PUBLIC MISSILES LTD.",
+    ] {
         let found = cat.by_manufacturer(name);
         assert_eq!(found.len(), 1, "{name}");
         assert_eq!(found[0].motor_id.as_deref(), Some("m1"));
@@ -188,15 +223,27 @@ fn find_rules_and_messages() {
     assert!(err.contains("--manufacturer"), "{err}");
     // Common name G80: all three.
     let err = cat.find("G80").unwrap_err().to_string();
-    assert!(err.contains("3 motors") && err.contains("G80-OLD (AeroTech)"), "{err}");
+    assert!(
+        err.contains("3 motors") && err.contains("G80-OLD (AeroTech)"),
+        "{err}"
+    );
     // Within AeroTech the common name is still ambiguous between G80T and G80-OLD.
-    let err = cat.find_in("G80", Some("AeroTech")).unwrap_err().to_string();
-    assert!(err.contains("2 motors") && err.contains("full designation"), "{err}");
+    let err = cat
+        .find_in("G80", Some("AeroTech"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("2 motors") && err.contains("full designation"),
+        "{err}"
+    );
     // Prefix, unique.
     assert_eq!(cat.find("H9").unwrap().designation, "H99X");
     // Nothing: closest names.
     let err = cat.find("H98X").unwrap_err().to_string();
-    assert!(err.contains("no motor named `H98X`") && err.contains("H99X"), "{err}");
+    assert!(
+        err.contains("no motor named `H98X`") && err.contains("H99X"),
+        "{err}"
+    );
     let err = cat.find_in("G80T", Some("Estes")).unwrap_err().to_string();
     assert!(err.contains("no manufacturer `Estes`"), "{err}");
     assert!(cat.find(" - ").is_err());
@@ -262,7 +309,10 @@ fn without_metadata_motors_form_from_the_files() {
     let x = cat.find("X10T").unwrap();
     assert_eq!(x.curves().len(), 2);
     assert_eq!(x.selected().format, FileFormat::RockSim);
-    assert_eq!((x.designation.as_str(), x.manufacturer.as_str()), ("x10t", "Acme"));
+    assert_eq!(
+        (x.designation.as_str(), x.manufacturer.as_str()),
+        ("x10t", "Acme")
+    );
     assert_eq!(x.manufacturer_abbrev, "ACM");
     assert_eq!(x.delays_raw, "3,5");
     assert_eq!(x.impulse_class.to_string(), "X"); // the file name's `X10`
@@ -333,7 +383,10 @@ fn locate_order() {
     // A given folder is used or is an error, never replaced by the default.
     let err = locate_catalog(Some(Path::new("missing")), None, r).unwrap_err();
     let msg = err.to_string();
-    assert!(msg.contains("missing") && msg.contains("--catalog"), "{msg}");
+    assert!(
+        msg.contains("missing") && msg.contains("--catalog"),
+        "{msg}"
+    );
     let err = locate_catalog(None, Some(std::ffi::OsStr::new("empty")), r).unwrap_err();
     assert!(matches!(err, Error::NoCatalog { .. }));
     assert!(err.to_string().contains("ROCKETGRAM_CATALOG"), "{err}");
