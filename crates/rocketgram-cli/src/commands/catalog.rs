@@ -100,8 +100,10 @@ pub fn run(
 pub fn open(catalog: Option<&Path>) -> anyhow::Result<Catalog> {
     let cwd = std::env::current_dir().context("cannot read the working directory")?;
     let env = std::env::var_os(CATALOG_ENV);
-    let dir: PathBuf = locate_catalog(catalog, env.as_deref(), &cwd)?;
-    Ok(Catalog::open(&dir)?)
+    // The io errors already say everything in one line; `{:#}` would repeat their source.
+    let one_line = |e: rocketgram_io::Error| anyhow::anyhow!("{e}");
+    let dir: PathBuf = locate_catalog(catalog, env.as_deref(), &cwd).map_err(one_line)?;
+    Catalog::open(&dir).map_err(one_line)
 }
 
 /// One line of `catalog list`.
@@ -271,7 +273,7 @@ fn show(args: &ShowArgs, cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<E
     field(
         out,
         "delays",
-        &format!("{} s (from \"{}\")", format_delays(&m.delays), m.delays_raw),
+        &format!("{} (from \"{}\")", describe_delays(&m.delays), m.delays_raw),
     )?;
     field(out, "folder", &m.folder)?;
     if let Some(meta) = &m.metadata {
@@ -331,7 +333,7 @@ fn show_curve(c: &CatalogCurve, out: &mut dyn Write) -> std::io::Result<()> {
     writeln!(
         out,
         "      file says: name {}, manufacturer {}, {} mm x {} mm, propellant {:.1} g, loaded {:.1} g, \
-         delays \"{}\" ({} s){}",
+         delays \"{}\" ({}){}",
         f.name,
         f.manufacturer,
         f.diameter_mm,
@@ -339,7 +341,7 @@ fn show_curve(c: &CatalogCurve, out: &mut dyn Write) -> std::io::Result<()> {
         f.propellant_mass_kg * 1e3,
         f.total_mass_kg * 1e3,
         f.delays_raw,
-        format_delays(&f.delays),
+        describe_delays(&f.delays),
         if f.mass_curve.is_some() {
             ", mass curve"
         } else {
@@ -409,7 +411,7 @@ fn check(cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
     })
 }
 
-/// `4,6,8,P`: the delays in seconds, `P` when also sold plugged, `-` when none are known.
+/// `4,6,8,P` for the table: delays in seconds, `P` when also sold plugged, `-` when none known.
 fn format_delays(d: &Delays) -> String {
     let mut parts: Vec<String> = d.seconds.iter().map(|s| format!("{s}")).collect();
     if d.plugged {
@@ -419,6 +421,20 @@ fn format_delays(d: &Delays) -> String {
         "-".to_owned()
     } else {
         parts.join(",")
+    }
+}
+
+/// `4, 6, 8 s, or plugged` for `show`.
+fn describe_delays(d: &Delays) -> String {
+    let seconds: Vec<String> = d.seconds.iter().map(|s| format!("{s}")).collect();
+    match (seconds.is_empty(), d.plugged) {
+        (true, true) => "plugged".to_owned(),
+        (true, false) => "none listed".to_owned(),
+        (false, plugged) => format!(
+            "{} s{}",
+            seconds.join(", "),
+            if plugged { ", or plugged" } else { "" }
+        ),
     }
 }
 

@@ -246,12 +246,13 @@ fn ambiguous(query: &str, what: &str, hits: &[&CatalogMotor], manufacturer: Opti
 }
 
 fn not_found(query: &str, q: &str, pool: &[&CatalogMotor], manufacturer: Option<&str>) -> Error {
-    let mut scored: Vec<(usize, &CatalogMotor)> = pool
+    // Fewest edits to the designation or common name, then the closest length.
+    let mut scored: Vec<((usize, usize), &CatalogMotor)> = pool
         .iter()
         .map(|m| {
-            let d = edit_distance(q, &norm_name(&m.designation))
-                .min(edit_distance(q, &norm_name(&m.common_name)));
-            (d, *m)
+            let des = norm_name(&m.designation);
+            let d = edit_distance(q, &des).min(edit_distance(q, &norm_name(&m.common_name)));
+            ((d, des.chars().count().abs_diff(q.chars().count())), *m)
         })
         .collect();
     scored.sort_by(|a, b| {
