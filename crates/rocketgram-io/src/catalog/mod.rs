@@ -238,7 +238,8 @@ impl Catalog {
         LoadStats {
             motor_files: self.motor_files,
             loaded,
-            rejected_motor_files: self.rejected.len() - self.rejected_metadata_files,
+            // Unreadable subfolders are in `rejected()` too but are no motor files.
+            rejected_motor_files: self.motor_files - loaded,
             rejected_metadata_files: self.rejected_metadata_files,
             motors: self.motors.len(),
             motors_with_metadata: self.motors.iter().filter(|m| m.metadata.is_some()).count(),
