@@ -1,0 +1,457 @@
+//! Nomograms: the apogee and apex-time surfaces of one motor over liftoff mass and `K`, their
+//! level lines as Bézier splines, the delay lines and the best-mass curves (`physics.md` §5–6).
+//!
+//! The chart plane is liftoff mass `m` (linear axis) by the site drag parameter
+//! `K = rho(site) A c_w` (logarithmic axis by default: the default range spans a factor of about
+//! 50). Everything is computed on the current rayon thread pool; every value depends only on
+//! its own inputs, so results are bit-identical with any number of threads.
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::axis::{Axis, Scale};
+use crate::contour::{GridValues, TraceOptions, trace_level};
+use crate::error::{Error, Result};
+use crate::flight::{Apex, FlightModel, FlightStatus};
+use crate::levels::round_levels;
+use crate::motor::Motor;
+
+/// Flag bit: liftoff thrust-to-weight below 5 (the usual safety minimum).
+pub const FLAG_LOW_THRUST_TO_WEIGHT: u8 = 1;
+/// Flag bit: maximum Mach number above 0.8 (constant `c_w` stops being credible).
+pub const FLAG_HIGH_MACH: u8 = 2;
+/// Flag bit: the rocket does not lift off (or sinks back before burnout); values are 0.
+pub const FLAG_NO_LIFTOFF: u8 = 4;
+
+/// Liftoff thrust-to-weight below which a grid point is flagged.
+pub const MIN_THRUST_TO_WEIGHT: f64 = 5.0;
+/// Mach number above which a grid point is flagged.
+pub const MAX_CREDIBLE_MACH: f64 = 0.8;
+
+/// What to compute for a nomogram.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NomogramOptions {
+    /// Grid points along the mass axis.
+    pub mass_points: usize,
+    /// Grid points along the `K` axis.
+    pub k_points: usize,
+    /// Liftoff-mass range, kg; `None`: [`default_ranges`].
+    pub mass_range_kg: Option<(f64, f64)>,
+    /// `K` range, kg/m; `None`: [`default_ranges`].
+    pub k_range_kg_m: Option<(f64, f64)>,
+    /// Scale of the `K` axis.
+    pub k_scale: Scale,
+    /// At most this many round-valued lines per quantity.
+    pub max_lines: usize,
+    /// Apogee lines the caller asks for on top of the round ones (e.g. a waiver ceiling), m.
+    pub extra_apogee_m: Vec<f64>,
+    /// Apex-time lines the caller asks for, s.
+    pub extra_apex_time_s: Vec<f64>,
+    /// Half width of the delay bands, s.
+    pub delay_tolerance_s: f64,
+    /// Support points per line piece.
+    pub support_points: usize,
+}
+
+impl Default for NomogramOptions {
+    fn default() -> Self {
+        Self {
+            mass_points: 64,
+            k_points: 64,
+            mass_range_kg: None,
+            k_range_kg_m: None,
+            k_scale: Scale::Log,
+            max_lines: 15,
+            extra_apogee_m: Vec::new(),
+            extra_apex_time_s: Vec::new(),
+            delay_tolerance_s: 1.0,
+            support_points: 40,
+        }
+    }
+}
+
+/// The default chart ranges for a motor (`physics.md` §5).
+///
+/// Mass: from 1.2 times the loaded motor mass (a rocket is a little more than its motor) to the
+/// mass at liftoff thrust-to-weight `F_avg / (m g0) = 3`, widened to at least a factor of 2
+/// for weak motors. `K`: a body of the motor's diameter with `c_w = 0.3`, up to four times that
+/// diameter with `c_w = 1.0`, at the site density.
+#[must_use]
+pub fn default_ranges(motor: &Motor, model: &FlightModel) -> ((f64, f64), (f64, f64)) {
+    let m_min = 1.2 * motor.loaded_mass_kg;
+    let m_max = (motor.curve.average_thrust_n() / (3.0 * model.g0_m_s2())).max(2.0 * m_min);
+    let area = std::f64::consts::PI * motor.diameter_m * motor.diameter_m / 4.0;
+    let rho = model.site_density_kg_m3();
+    ((m_min, m_max), (rho * area * 0.3, rho * 16.0 * area * 1.0))
+}
+
+/// The apogee and apex-time surfaces on a grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Surfaces {
+    /// Liftoff mass axis, kg.
+    pub mass: Axis,
+    /// Site drag parameter axis, kg/m.
+    pub k: Axis,
+    /// `h_S`, m, row-major: `apogee_m[j * mass.points + i]` at mass `i`, `K` `j`.
+    pub apogee_m: Vec<f64>,
+    /// `t_S`, s (from ignition), same layout.
+    pub apex_time_s: Vec<f64>,
+    /// `t_S - t_B`, the ideal ejection delay, s, same layout.
+    pub coast_time_s: Vec<f64>,
+    /// `FLAG_*` bits per grid point, same layout.
+    pub flags: Vec<u8>,
+}
+
+fn flags_of(apex: &Apex) -> u8 {
+    let mut flags = 0;
+    if apex.status != FlightStatus::Apex {
+        flags |= FLAG_NO_LIFTOFF;
+    }
+    if apex.thrust_to_weight < MIN_THRUST_TO_WEIGHT {
+        flags |= FLAG_LOW_THRUST_TO_WEIGHT;
+    }
+    if apex.max_mach > MAX_CREDIBLE_MACH {
+        flags |= FLAG_HIGH_MACH;
+    }
+    flags
+}
+
+/// Evaluates `h_S`, `t_S` and `t_S - t_B` over the grid of `mass` by `k`, in parallel.
+///
+/// # Errors
+/// The first (in grid order) error of [`FlightModel::apex`], e.g. a mass below the motor's.
+pub fn surfaces(model: &FlightModel, mass: Axis, k: Axis) -> Result<Surfaces> {
+    let masses = mass.values();
+    let rows: Vec<Result<Vec<Apex>>> = (0..k.points)
+        .into_par_iter()
+        .map(|j| {
+            let kj = k.value(j);
+            masses.iter().map(|&m| model.apex(m, kj)).collect()
+        })
+        .collect();
+    let n = mass.points * k.points;
+    let mut out = Surfaces {
+        mass,
+        k,
+        apogee_m: Vec::with_capacity(n),
+        apex_time_s: Vec::with_capacity(n),
+        coast_time_s: Vec::with_capacity(n),
+        flags: Vec::with_capacity(n),
+    };
+    for row in rows {
+        for apex in row? {
+            let flies = apex.status == FlightStatus::Apex;
+            out.apogee_m.push(if flies { apex.h_s } else { 0.0 });
+            out.apex_time_s.push(if flies { apex.t_s } else { 0.0 });
+            out.coast_time_s.push(if flies { apex.t_s - apex.t_b } else { 0.0 });
+            out.flags.push(flags_of(&apex));
+        }
+    }
+    Ok(out)
+}
+
+/// Which surface a level line belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Quantity {
+    /// `h_S`, m.
+    Apogee,
+    /// `t_S`, s from ignition.
+    ApexTime,
+    /// `t_S - t_B`, s: the ideal ejection delay.
+    CoastTime,
+}
+
+impl Quantity {
+    fn of(self, apex: &Apex) -> f64 {
+        match self {
+            Self::Apogee => apex.h_s,
+            Self::ApexTime => apex.t_s,
+            Self::CoastTime => apex.t_s - apex.t_b,
+        }
+    }
+
+    fn grid(self, s: &Surfaces) -> &[f64] {
+        match self {
+            Self::Apogee => &s.apogee_m,
+            Self::ApexTime => &s.apex_time_s,
+            Self::CoastTime => &s.coast_time_s,
+        }
+    }
+}
+
+/// One connected piece of a level line in data coordinates `(m kg, K kg/m)`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinePiece {
+    /// Support points on the surface, `[m, K]`.
+    pub support: Vec<[f64; 2]>,
+    /// Per segment, the cubic Bézier control points `[B0, B1, B2, B3]`, each `[m, K]`. The
+    /// curve is exact in chart coordinates (linear mass axis, `K` axis of [`Surfaces::k`]).
+    pub control: Vec<[[f64; 2]; 4]>,
+    /// Worst relative deviation of the true surface from the target at segment midpoints.
+    pub max_rel_deviation: f64,
+    /// Whether the piece closes on itself.
+    pub closed: bool,
+}
+
+/// A level line `quantity = target`: zero pieces when the target is out of reach.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LevelLine {
+    /// The surface.
+    pub quantity: Quantity,
+    /// The level, m or s.
+    pub target: f64,
+    /// Its pieces.
+    pub pieces: Vec<LinePiece>,
+}
+
+impl LevelLine {
+    /// Worst fidelity over the pieces (0 for a line without pieces).
+    #[must_use]
+    pub fn max_rel_deviation(&self) -> f64 {
+        self.pieces.iter().map(|p| p.max_rel_deviation).fold(0.0, f64::max)
+    }
+}
+
+/// A delay the motor is sold with, as a line on the chart with its tolerance band.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DelayLine {
+    /// The delay, s after burnout.
+    pub delay_s: f64,
+    /// Half width of the band, s.
+    pub tolerance_s: f64,
+    /// `t_S - t_B = delay`: rockets on it eject exactly at the apex.
+    pub center: LevelLine,
+    /// `t_S - t_B = delay - tolerance`: the charge fires `tolerance` after the apex.
+    pub early_edge: LevelLine,
+    /// `t_S - t_B = delay + tolerance`: the charge fires `tolerance` before the apex.
+    pub late_edge: LevelLine,
+}
+
+/// For each `K` of the grid, the liftoff mass that maximises `h_S` (and `t_S`) in the chart.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BestMass {
+    /// `K`, kg/m (the grid values where an interior optimum exists).
+    pub k_kg_m: Vec<f64>,
+    /// The best mass, kg.
+    pub mass_kg: Vec<f64>,
+    /// The surface value there.
+    pub value: Vec<f64>,
+}
+
+/// A full nomogram of one motor.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Nomogram {
+    /// The surfaces on the grid.
+    pub surfaces: Surfaces,
+    /// Green lines: apogee.
+    pub apogee_lines: Vec<LevelLine>,
+    /// Red lines: time to apogee.
+    pub apex_time_lines: Vec<LevelLine>,
+    /// One per delay the motor is sold with.
+    pub delay_lines: Vec<DelayLine>,
+    /// Best mass for apogee.
+    pub best_mass_apogee: BestMass,
+    /// Best mass for time to apogee.
+    pub best_mass_apex_time: BestMass,
+}
+
+/// Chart-coordinate evaluation of one quantity.
+struct Chart<'a> {
+    model: &'a FlightModel,
+    mass: Axis,
+    k: Axis,
+}
+
+impl Chart<'_> {
+    fn apex_at(&self, u: f64, v: f64) -> Option<Apex> {
+        let m = self.mass.from_plot(u.clamp(0.0, 1.0));
+        let k = self.k.from_plot(v.clamp(0.0, 1.0));
+        self.model.apex(m, k).ok().filter(|a| a.status == FlightStatus::Apex)
+    }
+
+    fn line(
+        &self,
+        surfaces: &Surfaces,
+        quantity: Quantity,
+        target: f64,
+        trace: &TraceOptions,
+    ) -> Result<LevelLine> {
+        // Grid points where the rocket does not fly are not part of any level line.
+        let values: Vec<f64> = quantity
+            .grid(surfaces)
+            .iter()
+            .zip(&surfaces.flags)
+            .map(|(&v, &f)| if f & FLAG_NO_LIFTOFF == 0 { v } else { f64::NAN })
+            .collect();
+        let grid = GridValues { nx: self.mass.points, ny: self.k.points, values: &values };
+        let f = |u: f64, v: f64| self.apex_at(u, v).map(|a| quantity.of(&a));
+        let pieces = trace_level(&f, &grid, target, trace)?
+            .into_iter()
+            .map(|p| {
+                let to_data = |q: [f64; 2]| [self.mass.from_plot(q[0]), self.k.from_plot(q[1])];
+                LinePiece {
+                    support: p.support.iter().map(|&q| to_data(q)).collect(),
+                    control: p.segments.iter().map(|s| s.points.map(to_data)).collect(),
+                    max_rel_deviation: p.max_rel_deviation,
+                    closed: p.closed,
+                }
+            })
+            .collect();
+        Ok(LevelLine { quantity, target, pieces })
+    }
+
+    /// Golden-section search for the mass maximising `quantity` at plot row `v` between two
+    /// plot abscissae; returns `(mass, value)`.
+    fn best_mass_between(&self, quantity: Quantity, v: f64, lo: f64, hi: f64) -> Option<(f64, f64)> {
+        let value = |u: f64| self.apex_at(u, v).map(|a| quantity.of(&a));
+        let inv_phi = (5f64.sqrt() - 1.0) / 2.0;
+        let (mut a, mut b) = (lo, hi);
+        let mut c = b - inv_phi * (b - a);
+        let mut d = a + inv_phi * (b - a);
+        let (mut fc, mut fd) = (value(c)?, value(d)?);
+        // The maximum is flat: 1e-8 in plot units is far below what a chart can show.
+        while b - a > 1e-8 {
+            if fc > fd {
+                b = d;
+                d = c;
+                fd = fc;
+                c = b - inv_phi * (b - a);
+                fc = value(c)?;
+            } else {
+                a = c;
+                c = d;
+                fc = fd;
+                d = a + inv_phi * (b - a);
+                fd = value(d)?;
+            }
+        }
+        let u = 0.5 * (a + b);
+        Some((self.mass.from_plot(u), value(u)?))
+    }
+
+    fn best_mass(&self, surfaces: &Surfaces, quantity: Quantity) -> BestMass {
+        let nx = self.mass.points;
+        let grid = quantity.grid(surfaces);
+        let found: Vec<Option<(f64, f64, f64)>> = (0..self.k.points)
+            .into_par_iter()
+            .map(|j| {
+                let row = &grid[j * nx..(j + 1) * nx];
+                let flags = &surfaces.flags[j * nx..(j + 1) * nx];
+                let best = (0..nx)
+                    .filter(|&i| flags[i] & FLAG_NO_LIFTOFF == 0)
+                    .max_by(|&a, &b| row[a].total_cmp(&row[b]))?;
+                // Only an interior maximum is an optimum inside the chart.
+                if best == 0 || best + 1 == nx {
+                    return None;
+                }
+                let step = 1.0 / (nx - 1) as f64;
+                let u = best as f64 * step;
+                let v = j as f64 / (self.k.points - 1) as f64;
+                let (m, value) = self.best_mass_between(quantity, v, u - step, u + step)?;
+                Some((self.k.value(j), m, value))
+            })
+            .collect();
+        let mut out = BestMass { k_kg_m: Vec::new(), mass_kg: Vec::new(), value: Vec::new() };
+        for (k, m, v) in found.into_iter().flatten() {
+            out.k_kg_m.push(k);
+            out.mass_kg.push(m);
+            out.value.push(v);
+        }
+        out
+    }
+}
+
+/// Range of the finite values of a surface where the rocket flies.
+fn flying_range(values: &[f64], flags: &[u8]) -> Option<(f64, f64)> {
+    let flying = values.iter().zip(flags).filter(|(v, f)| *f & FLAG_NO_LIFTOFF == 0 && v.is_finite());
+    let (lo, hi) = flying.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (&v, _)| {
+        (lo.min(v), hi.max(v))
+    });
+    (lo < hi).then_some((lo, hi))
+}
+
+/// Sorted, de-duplicated targets: the round ones plus the caller's extra ones.
+fn targets(range: Option<(f64, f64)>, max_lines: usize, extra: &[f64]) -> Vec<f64> {
+    let mut t = range.map_or_else(Vec::new, |(lo, hi)| round_levels(lo, hi, max_lines));
+    t.extend(extra.iter().copied().filter(|v| v.is_finite() && *v > 0.0));
+    t.sort_by(f64::total_cmp);
+    t.dedup();
+    t
+}
+
+/// Computes the whole nomogram of `motor` (prepared as `model`).
+///
+/// # Errors
+/// [`Error::OutOfRange`] for invalid options (grid, ranges, tolerance), and errors of
+/// [`FlightModel::apex`] on the grid.
+pub fn nomogram(motor: &Motor, model: &FlightModel, options: &NomogramOptions) -> Result<Nomogram> {
+    let (default_mass, default_k) = default_ranges(motor, model);
+    let (m_lo, m_hi) = options.mass_range_kg.unwrap_or(default_mass);
+    let (k_lo, k_hi) = options.k_range_kg_m.unwrap_or(default_k);
+    if !(options.delay_tolerance_s.is_finite() && options.delay_tolerance_s > 0.0) {
+        return Err(Error::OutOfRange {
+            name: "delay tolerance",
+            value: options.delay_tolerance_s,
+            allowed: "finite and > 0 s",
+        });
+    }
+    let mass = Axis::new("liftoff mass", m_lo, m_hi, options.mass_points, Scale::Linear)?;
+    let k = Axis::new("K", k_lo, k_hi, options.k_points, options.k_scale)?;
+    let surfaces = surfaces(model, mass, k)?;
+    let chart = Chart { model, mass, k };
+    let trace = TraceOptions { support_points: options.support_points.max(2), ..TraceOptions::default() };
+
+    let apogee_targets = targets(
+        flying_range(&surfaces.apogee_m, &surfaces.flags),
+        options.max_lines,
+        &options.extra_apogee_m,
+    );
+    let time_targets = targets(
+        flying_range(&surfaces.apex_time_s, &surfaces.flags),
+        options.max_lines,
+        &options.extra_apex_time_s,
+    );
+    let tol = options.delay_tolerance_s;
+    let delays = &motor.delays.seconds;
+    // All lines in one parallel pass: apogee, then apex time, then (centre, early, late) per delay.
+    let requests: Vec<(Quantity, f64)> = apogee_targets
+        .iter()
+        .map(|&t| (Quantity::Apogee, t))
+        .chain(time_targets.iter().map(|&t| (Quantity::ApexTime, t)))
+        .chain(delays.iter().flat_map(|&d| [d, d - tol, d + tol].map(|t| (Quantity::CoastTime, t))))
+        .collect();
+    let mut lines: Vec<LevelLine> = requests
+        .par_iter()
+        .map(|&(q, t)| {
+            if t > 0.0 {
+                chart.line(&surfaces, q, t, &trace)
+            } else {
+                // A coast time <= 0 is never reached: no line, not a wrong one.
+                Ok(LevelLine { quantity: q, target: t, pieces: Vec::new() })
+            }
+        })
+        .collect::<Result<_>>()?;
+    let delay_part = lines.split_off(apogee_targets.len() + time_targets.len());
+    let apex_time_lines = lines.split_off(apogee_targets.len());
+    let apogee_lines = lines;
+    let delay_lines = delays
+        .iter()
+        .zip(delay_part.chunks_exact(3))
+        .map(|(&delay_s, three)| DelayLine {
+            delay_s,
+            tolerance_s: tol,
+            center: three[0].clone(),
+            early_edge: three[1].clone(),
+            late_edge: three[2].clone(),
+        })
+        .collect();
+    Ok(Nomogram {
+        best_mass_apogee: chart.best_mass(&surfaces, Quantity::Apogee),
+        best_mass_apex_time: chart.best_mass(&surfaces, Quantity::ApexTime),
+        apogee_lines,
+        apex_time_lines,
+        delay_lines,
+        surfaces,
+    })
+}
