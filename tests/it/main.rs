@@ -6,6 +6,7 @@
 
 mod catalog;
 mod fetch;
+mod fuzz;
 mod parsers;
 
 use std::path::PathBuf;

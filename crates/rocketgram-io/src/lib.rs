@@ -6,6 +6,7 @@
 //!   - [`eng`]: the RASP `.eng` parser, and
 //!   - [`rse`]: the RockSim `.rse` (XML) parser;
 //! - [`delays`]: the delay field of both formats;
+//! - [`checks`]: plausibility warnings shared by both parsers;
 //! - [`metadata`]: ThrustCurve.org's `motors_metadata.json`, `simfile_to_motor.json`,
 //!   `manufacturers.json`;
 //! - [`catalog`]: a catalogue directory tree loaded and indexed;
@@ -15,12 +16,15 @@
 
 pub mod atomic;
 pub mod catalog;
+pub mod checks;
+mod curve;
 pub mod delays;
 pub mod eng;
 pub mod error;
 pub mod fetch;
 pub mod metadata;
 pub mod motor_file;
+mod number;
 pub mod rse;
 
 pub use error::{Error, Location, Result};
