@@ -1,0 +1,306 @@
+//! `rocketgram flight`: apogee and time to apogee of one rocket on one motor.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Args, ValueEnum};
+use rocketgram_core::{
+    Drag, Flight, FlightConfig, FlightModel, FlightStatus, FlightWarning, GravityModel, LaunchSite,
+    Model, Motor, Rocket,
+};
+use serde::Serialize;
+
+use super::catalog;
+use crate::units;
+
+/// The model level, as typed on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ModelArg {
+    /// Fehskens–Malewicki closed form: average thrust, mean mass, constant density and gravity
+    Fm,
+    /// The real thrust curve and mass law; constant density and gravity
+    Curve,
+    /// The thrust curve plus the standard atmosphere and inverse-square gravity (default)
+    Atmosphere,
+}
+
+impl From<ModelArg> for Model {
+    fn from(m: ModelArg) -> Self {
+        match m {
+            ModelArg::Fm => Self::Fm,
+            ModelArg::Curve => Self::Curve,
+            ModelArg::Atmosphere => Self::Atmosphere,
+        }
+    }
+}
+
+/// The gravity model, as typed on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum GravityArg {
+    /// g0 everywhere
+    Constant,
+    /// g0 (r0 / (r0 + h))^2
+    InverseSquare,
+}
+
+/// Arguments of `rocketgram flight`.
+#[derive(Debug, Args)]
+#[command(group(clap::ArgGroup::new("motor_source").required(true).args(["motor", "motor_file"])))]
+#[command(group(clap::ArgGroup::new("drag").required(true).args(["k", "diameter"])))]
+pub struct FlightArgs {
+    /// Motor from the catalogue: designation (`J350W`), common name or start of a designation
+    #[arg(long, value_name = "MOTOR")]
+    pub motor: Option<String>,
+    /// Manufacturer, to choose between motors of the same name
+    #[arg(long, value_name = "NAME", requires = "motor")]
+    pub manufacturer: Option<String>,
+    /// A motor data file (.eng or .rse) instead of a catalogue motor
+    #[arg(long, value_name = "FILE")]
+    pub motor_file: Option<PathBuf>,
+    /// Liftoff mass, motor loaded: `4.5kg`, `4500g`, `9.9lb`, `160oz` (bare number: kg)
+    #[arg(long, value_name = "MASS", value_parser = units::mass_kg)]
+    pub mass: f64,
+    /// Body diameter: `120mm`, `4.75in` (bare number: mm); needs --cd
+    #[arg(long, value_name = "LENGTH", value_parser = units::diameter_m, requires = "cd")]
+    pub diameter: Option<f64>,
+    /// Drag coefficient c_w (Cd) of the body
+    #[arg(long, value_name = "CD", value_parser = units::number, requires = "diameter")]
+    pub cd: Option<f64>,
+    /// Drag parameter K = rho A c_w at the launch site, kg/m (instead of --diameter and --cd)
+    #[arg(long, value_name = "K", value_parser = units::number)]
+    pub k: Option<f64>,
+    /// Launch-site altitude above sea level: `1400m`, `4600ft` (bare number: m)
+    #[arg(long, value_name = "LENGTH", value_parser = units::length_m, default_value = "0")]
+    pub site_altitude: f64,
+    /// Temperature offset of the day from the standard atmosphere, K
+    #[arg(long, value_name = "KELVIN", value_parser = units::number, default_value = "0")]
+    pub temperature_offset: f64,
+    /// Model level
+    #[arg(long, value_enum, default_value = "atmosphere")]
+    pub model: ModelArg,
+    /// Gravity model (default: inverse-square for `atmosphere`, constant otherwise)
+    #[arg(long, value_enum)]
+    pub gravity: Option<GravityArg>,
+    /// Standard gravity g0, m/s^2
+    #[arg(long = "g", value_name = "G0", value_parser = units::number, default_value = "9.80665")]
+    pub g0: f64,
+    /// Air density for K from --diameter/--cd and for the constant-density models, kg/m^3
+    /// (default: the standard atmosphere at the site)
+    #[arg(long, value_name = "RHO", value_parser = units::number)]
+    pub rho: Option<f64>,
+    /// RK4 steps of the coast phase (default: the engine's, chosen for 1e-7 accuracy)
+    #[arg(long, value_name = "N")]
+    pub steps: Option<u32>,
+    /// RK4 steps on every thrust-curve segment (default: the engine's)
+    #[arg(long, value_name = "N")]
+    pub segment_steps: Option<u32>,
+    /// Also print the sampled trajectory (t, h, v, a, m, Mach)
+    #[arg(long)]
+    pub trajectory: bool,
+    /// Print JSON instead of text
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The motor from `--motor-file` or the catalogue.
+fn motor_of(args: &FlightArgs, catalog_dir: Option<&Path>) -> anyhow::Result<Motor> {
+    if let Some(path) = &args.motor_file {
+        let file = rocketgram_io::read_motor_file(path).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let name = file.name.clone();
+        let manufacturer = file.manufacturer.clone();
+        return Ok(file.to_motor(&name, &manufacturer));
+    }
+    let name = args.motor.as_deref().unwrap_or_default();
+    let cat = catalog::open(catalog_dir)?;
+    let found = cat.find_in(name, args.manufacturer.as_deref());
+    Ok(found.map_err(|e| anyhow::anyhow!("{e}"))?.to_motor())
+}
+
+/// What `--json` prints.
+#[derive(Debug, Serialize)]
+struct Report<'a> {
+    motor: MotorSummary<'a>,
+    model: &'static str,
+    site_altitude_m: f64,
+    site_density_kg_m3: f64,
+    #[serde(flatten)]
+    flight: &'a Flight,
+}
+
+#[derive(Debug, Serialize)]
+struct MotorSummary<'a> {
+    designation: &'a str,
+    manufacturer: &'a str,
+    total_impulse_ns: f64,
+    average_thrust_n: f64,
+    burn_time_s: f64,
+    propellant_mass_kg: f64,
+    loaded_mass_kg: f64,
+    delays_s: &'a [f64],
+    plugged: bool,
+}
+
+fn model_name(m: Model) -> &'static str {
+    match m {
+        Model::Fm => "fm",
+        Model::Curve => "curve",
+        Model::Atmosphere => "atmosphere",
+    }
+}
+
+/// Runs `rocketgram flight`.
+///
+/// # Errors
+/// Unknown motor, invalid values (naming the parameter and its allowed range), numerical
+/// failure.
+pub fn run(args: &FlightArgs, catalog_dir: Option<&Path>, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+    let motor = motor_of(args, catalog_dir)?;
+    let model: Model = args.model.into();
+    let mut config = FlightConfig::new(model);
+    config.gravity.g0_m_s2 = args.g0;
+    if let Some(g) = args.gravity {
+        config.gravity.model = match g {
+            GravityArg::Constant => GravityModel::Constant,
+            GravityArg::InverseSquare => GravityModel::InverseSquare,
+        };
+    }
+    config.density_kg_m3 = args.rho;
+    if let Some(n) = args.steps {
+        config.steps.coast = n;
+    }
+    if let Some(n) = args.segment_steps {
+        config.steps.per_segment = n;
+    }
+    let site = LaunchSite { altitude_m: args.site_altitude, temperature_offset_k: args.temperature_offset };
+    let drag = match (args.k, args.diameter, args.cd) {
+        (Some(k), _, _) => Drag::K(k),
+        (None, Some(diameter_m), Some(c_w)) => Drag::Body { diameter_m, c_w },
+        _ => anyhow::bail!("give the drag as --k, or as --diameter with --cd"),
+    };
+    let rocket = Rocket { liftoff_mass_kg: args.mass, drag };
+    let prepared = FlightModel::new(&motor, &site, &config)?;
+    let flight = prepared.simulate(&rocket, args.trajectory)?;
+    if args.json {
+        let report = Report {
+            motor: MotorSummary {
+                designation: &motor.designation,
+                manufacturer: &motor.manufacturer,
+                total_impulse_ns: motor.curve.total_impulse_ns(),
+                average_thrust_n: motor.curve.average_thrust_n(),
+                burn_time_s: motor.curve.burn_time_s(),
+                propellant_mass_kg: motor.propellant_mass_kg,
+                loaded_mass_kg: motor.loaded_mass_kg,
+                delays_s: &motor.delays.seconds,
+                plugged: motor.delays.plugged,
+            },
+            model: model_name(model),
+            site_altitude_m: site.altitude_m,
+            site_density_kg_m3: prepared.site_density_kg_m3(),
+            flight: &flight,
+        };
+        serde_json::to_writer_pretty(&mut *out, &report)?;
+        writeln!(out)?;
+    } else {
+        print_text(out, &motor, &args.drag_text(), &prepared, &site, &flight)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+impl FlightArgs {
+    fn drag_text(&self) -> String {
+        match (self.k, self.diameter, self.cd) {
+            (Some(_), _, _) => "K given".to_owned(),
+            (None, Some(d), Some(cd)) => format!("{:.1} mm body, c_w {cd}", d * 1e3),
+            _ => String::new(),
+        }
+    }
+}
+
+fn print_text(
+    out: &mut dyn Write,
+    motor: &Motor,
+    drag_text: &str,
+    prepared: &FlightModel,
+    site: &LaunchSite,
+    flight: &Flight,
+) -> std::io::Result<()> {
+    let a = &flight.apex;
+    let c = &motor.curve;
+    writeln!(
+        out,
+        "{} ({}): I_tot {:.1} N s, F_avg {:.1} N, t_B {:.2} s, propellant {:.0} g, loaded {:.0} g",
+        motor.designation,
+        motor.manufacturer,
+        c.total_impulse_ns(),
+        c.average_thrust_n(),
+        c.burn_time_s(),
+        motor.propellant_mass_kg * 1e3,
+        motor.loaded_mass_kg * 1e3
+    )?;
+    writeln!(
+        out,
+        "rocket: liftoff mass {:.3} kg, K = {:.5} kg/m ({drag_text}); site {:.0} m, rho {:.4} kg/m^3; model {}",
+        flight.liftoff_mass_kg,
+        flight.k_site_kg_m,
+        site.altitude_m,
+        prepared.site_density_kg_m3(),
+        model_name(prepared.model())
+    )?;
+    writeln!(out)?;
+    match a.status {
+        FlightStatus::NoLiftoff => {
+            writeln!(
+                out,
+                "DOES NOT LIFT OFF: thrust never exceeds the weight (thrust-to-weight {:.2})",
+                a.thrust_to_weight
+            )?;
+            return Ok(());
+        }
+        FlightStatus::SinksBeforeBurnout => {
+            writeln!(
+                out,
+                "SINKS BACK: the rocket stops climbing before burnout (highest point {:.1} m at {:.2} s)",
+                a.h_s, a.t_s
+            )?;
+            return Ok(());
+        }
+        FlightStatus::Apex => {}
+    }
+    writeln!(out, "  liftoff       t_0 = {:8.3} s    thrust/weight {:.1}", a.t_0, a.thrust_to_weight)?;
+    writeln!(out, "  burnout       t_B = {:8.3} s    h_B = {:8.1} m    v_B = {:.1} m/s", a.t_b, a.h_b, a.v_b)?;
+    writeln!(out, "  apex          t_S = {:8.3} s    h_S = {:8.1} m", a.t_s, a.h_s)?;
+    writeln!(out, "  max velocity  {:.1} m/s (Mach {:.2})", a.max_velocity_m_s, a.max_mach)?;
+    let delay = match (flight.nearest_delay_s, flight.delay_error_s) {
+        (Some(d), Some(e)) if e.abs() < 0.05 => format!("nearest sold delay {d} s fires at the apex"),
+        (Some(d), Some(e)) if e > 0.0 => format!("nearest sold delay {d} s fires {e:.1} s after the apex"),
+        (Some(d), Some(e)) => format!("nearest sold delay {d} s fires {:.1} s before the apex", -e),
+        _ if motor.delays.plugged => "the motor is sold plugged only (no delays)".to_owned(),
+        _ => "no delays known for this motor".to_owned(),
+    };
+    writeln!(out, "  ideal delay   t_S - t_B = {:.1} s; {delay}", flight.ideal_delay_s)?;
+    for w in &flight.warnings {
+        match w {
+            FlightWarning::LowThrustToWeight { ratio } => writeln!(
+                out,
+                "warning: liftoff thrust-to-weight {ratio:.1} is below 5, the usual safety minimum"
+            )?,
+            FlightWarning::HighMachConstantDrag { mach } => writeln!(
+                out,
+                "warning: maximum Mach {mach:.2} is above 0.8, where a constant c_w is not credible"
+            )?,
+        }
+    }
+    if !flight.trajectory.is_empty() {
+        writeln!(out)?;
+        writeln!(out, "{:>9} {:>10} {:>9} {:>9} {:>8} {:>6}", "t s", "h m", "v m/s", "a m/s2", "m kg", "Mach")?;
+        for s in &flight.trajectory {
+            writeln!(
+                out,
+                "{:9.4} {:10.2} {:9.2} {:9.2} {:8.4} {:6.3}",
+                s.t_s, s.h_m, s.v_m_s, s.a_m_s2, s.mass_kg, s.mach
+            )?;
+        }
+    }
+    Ok(())
+}
