@@ -17,6 +17,7 @@ use std::time::{Duration, Instant};
 use base64::Engine as _;
 use clap::Parser as _;
 use rocketgram_cli::Cli;
+use rocketgram_io::catalog::Catalog;
 use rocketgram_io::fetch::{FetchEvent, FetchOptions, FetchReport, fetch_catalog};
 use rocketgram_io::metadata::{ManufacturersFile, MotorsFile, SimfilesFile};
 use serde_json::{Value, json};
@@ -357,6 +358,43 @@ fn assert_tree_matches(dest: &Path, motors: &BTreeSet<String>, simfiles: &BTreeS
     assert_eq!(got, want);
 }
 
+/// The shared catalogue loaded by the catalogue loader, once.
+fn source_catalog() -> &'static Catalog {
+    static CATALOG: OnceLock<Catalog> = OnceLock::new();
+    CATALOG.get_or_init(|| Catalog::open(&shared_catalog()).unwrap())
+}
+
+/// The loader's motors of `folders`, as JSON with the catalogue root cut out of every path.
+fn loaded_motors(cat: &Catalog, folders: &BTreeSet<&str>) -> Vec<Value> {
+    let root = format!("{}/", cat.root().display());
+    cat.motors()
+        .iter()
+        .filter(|m| folders.contains(m.folder.as_str()))
+        .map(|m| {
+            serde_json::from_str(&serde_json::to_string(m).unwrap().replace(&root, "")).unwrap()
+        })
+        .collect()
+}
+
+/// The loader reads the fetched tree to exactly the motors it reads from the source folders.
+fn assert_loads_like_source(dest: &Path, folders: &[&str]) {
+    let folders: BTreeSet<&str> = folders.iter().copied().collect();
+    let fetched = Catalog::open(dest).unwrap();
+    assert!(fetched.rejected().is_empty(), "{:?}", fetched.rejected());
+    let want = loaded_motors(source_catalog(), &folders);
+    let got = loaded_motors(&fetched, &folders);
+    assert!(!want.is_empty());
+    assert_eq!(
+        got.len(),
+        fetched.motors().len(),
+        "no motor outside {folders:?}"
+    );
+    assert_eq!(got.len(), want.len());
+    for (g, w) in got.iter().zip(&want) {
+        assert_eq!(g, w);
+    }
+}
+
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> T {
     serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
 }
@@ -370,6 +408,7 @@ fn fetch_estes_reproduces_the_source_tree() {
     let (report, events) = fetch(&options(&server.url, "Estes", dest.path()));
     let report = report.unwrap();
     assert_tree_matches(dest.path(), &motors, &simfiles);
+    assert_loads_like_source(dest.path(), &["Estes Industries"]);
     assert_eq!(report.motors, motors.len());
     assert_eq!(report.files, simfiles.len());
     assert_eq!(report.downloaded, simfiles.len());
@@ -432,6 +471,7 @@ fn fetch_all_of_aerotech_in_seconds() {
     let took = start.elapsed();
     assert_eq!(report.downloaded, simfiles.len());
     assert_tree_matches(dest.path(), &motors, &simfiles);
+    assert_loads_like_source(dest.path(), &["AeroTech"]);
     assert!(took < Duration::from_secs(20), "{took:?}");
     eprintln!("AeroTech: {} files in {took:?}", report.downloaded);
 }
@@ -453,6 +493,10 @@ fn manufacturers_fetched_one_after_another_share_the_folder() {
         motors.extend(motor_ids(name));
         assert_tree_matches(dest.path(), &motors, &simfile_ids(&motors));
     }
+    assert_loads_like_source(
+        dest.path(),
+        &["Public Missiles Ltd", "RATT Works", "Apogee Components"],
+    );
     assert!(dest.path().join("RATT Works").is_dir());
     assert!(dest.path().join("Public Missiles Ltd").is_dir());
 }
