@@ -6,7 +6,9 @@
 
 mod catalog;
 mod fetch;
+mod flight;
 mod parsers;
+mod reference;
 
 use std::path::PathBuf;
 

@@ -20,6 +20,52 @@ pub enum Error {
         /// Why the curve was rejected.
         reason: String,
     },
+    /// The rocket's liftoff mass is below the loaded motor's own mass.
+    #[error(
+        "liftoff mass = {liftoff_mass_kg} kg is out of range: must be at least the loaded motor mass {motor_loaded_mass_kg} kg"
+    )]
+    LiftoffMassBelowMotor {
+        /// The rejected liftoff mass, kg.
+        liftoff_mass_kg: f64,
+        /// The motor's loaded mass, kg.
+        motor_loaded_mass_kg: f64,
+    },
+    /// A drag-shape table `Cd(M)/c_w` over Mach number cannot be used.
+    #[error("invalid drag table at point {index}: {reason}")]
+    InvalidDragTable {
+        /// Index of the offending point (0-based).
+        index: usize,
+        /// Why it was rejected.
+        reason: String,
+    },
+    /// A combination of settings that the chosen model does not support.
+    #[error("invalid flight configuration: {parameter}: {reason}")]
+    InvalidConfig {
+        /// The setting, e.g. `gravity`.
+        parameter: &'static str,
+        /// Why it cannot be used.
+        reason: String,
+    },
+    /// The Newton search for the apex time did not converge to |dT| < 1e-10 s.
+    #[error(
+        "apex search did not converge after {iterations} Newton iterations (last step {last_step_s} s)"
+    )]
+    ApexNotConverged {
+        /// Iterations done.
+        iterations: u32,
+        /// The last Newton correction of the apex time, s.
+        last_step_s: f64,
+    },
+    /// The fixed-step integration produced a non-finite state (step too large for the drag).
+    #[error(
+        "integration diverged in the {phase} phase at t = {time_s} s (increase the number of steps)"
+    )]
+    Diverged {
+        /// `burn` or `coast`.
+        phase: &'static str,
+        /// Time of the last finite state, s.
+        time_s: f64,
+    },
 }
 
 /// `Result` with the core's [`Error`].

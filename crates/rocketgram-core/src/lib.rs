@@ -8,12 +8,27 @@
 //! obvious). The physics is specified in `shared/docs/physics.md`.
 //!
 //! - [`motor`]: thrust curves ([`ThrustCurve`]), impulse classes ([`ImpulseClass`]), delays
-//!   ([`Delays`]) and the motor itself ([`Motor`]).
+//!   ([`Delays`]) and the motor itself ([`Motor`]);
+//! - [`atmosphere`]: the U.S. Standard Atmosphere 1976 ([`StandardAtmosphere`]);
+//! - [`gravity`]: constant or inverse-square gravity ([`Gravity`]);
+//! - [`closed_form`]: the Fehskens–Malewicki closed form (`fm` model);
+//! - [`flight`]: one rocket on one motor — the prepared [`FlightModel`] with its hot
+//!   [`FlightModel::apex`] and the full [`FlightModel::simulate`].
 #![warn(missing_docs)]
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
+pub mod atmosphere;
+pub mod closed_form;
 pub mod error;
+pub mod flight;
+pub mod gravity;
 pub mod motor;
 
+pub use atmosphere::{AtmosphereState, StandardAtmosphere};
 pub use error::{Error, Result};
+pub use flight::{
+    Apex, Drag, DragShape, Flight, FlightConfig, FlightModel, FlightStatus, FlightWarning,
+    LaunchSite, Model, Rocket, Sample, Steps, simulate,
+};
+pub use gravity::{Gravity, GravityModel, STANDARD_GRAVITY};
 pub use motor::{Delays, ImpulseClass, MassCurve, Motor, ThrustCurve};

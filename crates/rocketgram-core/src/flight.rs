@@ -1,0 +1,1284 @@
+//! Vertical flight of one rocket on one motor: inputs, the prepared [`FlightModel`] and results.
+//!
+//! The physics is `physics.md` §2–4: `m(t) dv/dt = F(t) - (K/2) rho(h)/rho(site) v|v| f(M)
+//! - m(t) g(h)`, `dh/dt = v`, with `m(t) = m0 + m_p (1 - I(t)/I_tot)`. Three model levels:
+//! [`Model::Fm`] (closed form), [`Model::Curve`] (real curve, constant `rho` and `g`) and
+//! [`Model::Atmosphere`] (real curve, U.S. Standard Atmosphere 1976, inverse-square gravity).
+//!
+//! `K` is always the drag parameter **at the launch site**, `rho(site) A c_w`, kg/m. The density
+//! setting of [`FlightConfig`] only converts a diameter and `c_w` into `K`; in the atmosphere
+//! model the drag at height `h` scales with the standard atmosphere's own `rho(h)/rho(site)`.
+//!
+//! [`FlightModel::new`] hoists everything that depends only on the motor, the site and the
+//! configuration (segment slopes, cumulative impulses, step counts, the density table), so that
+//! [`FlightModel::apex`] — the call a surface grid makes thousands of times — allocates nothing.
+
+use serde::{Deserialize, Serialize};
+
+use crate::atmosphere::{DensityTable, EARTH_RADIUS_US76_M, StandardAtmosphere, speed_of_sound};
+use crate::closed_form;
+use crate::error::{Error, Result};
+use crate::gravity::{Gravity, GravityModel, STANDARD_GRAVITY};
+use crate::motor::{Delays, Motor};
+
+/// The model level (`physics.md` §3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Model {
+    /// Fehskens–Malewicki closed form: `F_avg`, `m* = m0 + m_p/2`, constant `rho` and `g`.
+    Fm,
+    /// The real thrust curve and mass law; constant `rho` and `g`.
+    Curve,
+    /// `Curve` plus the standard atmosphere above the site and inverse-square gravity.
+    Atmosphere,
+}
+
+impl Model {
+    /// The gravity model this level uses by default.
+    #[must_use]
+    pub fn default_gravity(self) -> GravityModel {
+        match self {
+            Self::Fm | Self::Curve => GravityModel::Constant,
+            Self::Atmosphere => GravityModel::InverseSquare,
+        }
+    }
+}
+
+/// How the rocket's drag is given.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Drag {
+    /// The drag parameter at the launch site `K = rho(site) A c_w`, kg/m.
+    K(f64),
+    /// Body diameter (m) and drag coefficient `c_w`; `K` follows with the site density.
+    Body {
+        /// Reference diameter, m (`A = pi d^2 / 4`).
+        diameter_m: f64,
+        /// Drag coefficient.
+        c_w: f64,
+    },
+}
+
+/// The rocket: what the flyer weighs at the pad and how it drags.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Rocket {
+    /// Liftoff mass `m`: rocket ready to fly with the motor loaded, kg.
+    pub liftoff_mass_kg: f64,
+    /// Drag.
+    pub drag: Drag,
+}
+
+/// Where the rocket is launched.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct LaunchSite {
+    /// Geometric altitude above sea level, m.
+    pub altitude_m: f64,
+    /// Temperature offset from the standard day, K (see [`crate::atmosphere`]).
+    pub temperature_offset_k: f64,
+}
+
+impl LaunchSite {
+    /// Checks the altitude (the offset is checked by [`StandardAtmosphere::new`]).
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] unless the altitude is finite and within -1000..=20000 m.
+    pub fn validate(&self) -> Result<()> {
+        if self.altitude_m.is_finite() && (-1000.0..=20_000.0).contains(&self.altitude_m) {
+            Ok(())
+        } else {
+            Err(Error::OutOfRange {
+                name: "site altitude",
+                value: self.altitude_m,
+                allowed: "finite, -1000 m to 20000 m",
+            })
+        }
+    }
+}
+
+/// Drag shape `f(M) = Cd(M)/c_w` over Mach number: sorted points, linear in between, constant
+/// beyond the ends.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DragShape {
+    mach: Vec<f64>,
+    factor: Vec<f64>,
+}
+
+impl DragShape {
+    /// Builds the table from `(Mach, factor)` points.
+    ///
+    /// # Errors
+    /// [`Error::InvalidDragTable`] naming the point unless the table is non-empty, Mach numbers
+    /// are finite, `>= 0` and strictly increasing, and factors finite and `> 0`.
+    pub fn new(points: &[(f64, f64)]) -> Result<Self> {
+        let bad = |index: usize, reason: String| Err(Error::InvalidDragTable { index, reason });
+        if points.is_empty() {
+            return bad(0, "the table is empty".to_owned());
+        }
+        for (i, &(m, f)) in points.iter().enumerate() {
+            if !(m.is_finite() && m >= 0.0) {
+                return bad(i, format!("Mach number {m} must be finite and >= 0"));
+            }
+            if !(f.is_finite() && f > 0.0) {
+                return bad(i, format!("factor {f} must be finite and > 0"));
+            }
+            if i > 0 && m <= points[i - 1].0 {
+                return bad(
+                    i,
+                    format!(
+                        "Mach {m} is not above the previous {}: the table must be sorted by Mach",
+                        points[i - 1].0
+                    ),
+                );
+            }
+        }
+        Ok(Self {
+            mach: points.iter().map(|p| p.0).collect(),
+            factor: points.iter().map(|p| p.1).collect(),
+        })
+    }
+
+    /// The `(Mach, factor)` points.
+    pub fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.mach.iter().copied().zip(self.factor.iter().copied())
+    }
+
+    /// `f(M)`: linear interpolation, constant beyond the ends.
+    #[must_use]
+    #[inline]
+    pub fn factor_at(&self, mach: f64) -> f64 {
+        let n = self.mach.len();
+        if !(mach > self.mach[0]) {
+            return self.factor[0];
+        }
+        if mach >= self.mach[n - 1] {
+            return self.factor[n - 1];
+        }
+        let i = self.mach.partition_point(|&m| m <= mach);
+        let (m0, m1) = (self.mach[i - 1], self.mach[i]);
+        let (f0, f1) = (self.factor[i - 1], self.factor[i]);
+        f0 + (f1 - f0) * (mach - m0) / (m1 - m0)
+    }
+}
+
+/// Fixed numbers of RK4 steps per phase (`physics.md` §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Steps {
+    /// Steps on every linear segment of the thrust curve (also on the partial segment after
+    /// liftoff), so every breakpoint is a step boundary.
+    pub per_segment: u32,
+    /// At least this many steps over the whole burn: a segment of duration `dt` gets
+    /// `max(per_segment, ceil(burn_min dt / t_B))` steps, so long segments are subdivided.
+    pub burn_min: u32,
+    /// Steps of the coast from burnout to the apex.
+    pub coast: u32,
+}
+
+impl Default for Steps {
+    /// Chosen by measurement against an adaptive reference over catalogue motors A–O
+    /// (`tests/it/reference.rs`): the worst relative error in `h_S` and `t_S` stays below 1e-7.
+    fn default() -> Self {
+        Self {
+            per_segment: 5,
+            burn_min: 100,
+            coast: 100,
+        }
+    }
+}
+
+impl Steps {
+    /// Checks the counts.
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] unless `per_segment` is 1..=10000, `burn_min` 0..=1000000 and
+    /// `coast` 1..=1000000.
+    pub fn validate(&self) -> Result<()> {
+        if !(1..=10_000).contains(&self.per_segment) {
+            return Err(Error::OutOfRange {
+                name: "steps per segment",
+                value: f64::from(self.per_segment),
+                allowed: "1 to 10000",
+            });
+        }
+        if self.burn_min > 1_000_000 {
+            return Err(Error::OutOfRange {
+                name: "minimum burn steps",
+                value: f64::from(self.burn_min),
+                allowed: "0 to 1000000",
+            });
+        }
+        if !(1..=1_000_000).contains(&self.coast) {
+            return Err(Error::OutOfRange {
+                name: "coast steps",
+                value: f64::from(self.coast),
+                allowed: "1 to 1000000",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Everything about a flight computation that is not the motor, the site or the rocket.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FlightConfig {
+    /// Model level.
+    pub model: Model,
+    /// Gravity (`fm` needs [`GravityModel::Constant`]).
+    pub gravity: Gravity,
+    /// Density used to turn a diameter and `c_w` into `K`, kg/m^3; `None`: the standard
+    /// atmosphere at the site (1.225 at sea level on a standard day).
+    pub density_kg_m3: Option<f64>,
+    /// Drag shape `Cd(M)/c_w`; `None`: constant `c_w`. Not available with `fm`.
+    pub drag_shape: Option<DragShape>,
+    /// Integration steps (not used by `fm`).
+    pub steps: Steps,
+}
+
+impl FlightConfig {
+    /// The defaults of a model level: its gravity model with `g0 = 9.80665`, site density,
+    /// constant `c_w`, default steps.
+    #[must_use]
+    pub fn new(model: Model) -> Self {
+        Self {
+            model,
+            gravity: Gravity {
+                model: model.default_gravity(),
+                g0_m_s2: STANDARD_GRAVITY,
+            },
+            density_kg_m3: None,
+            drag_shape: None,
+            steps: Steps::default(),
+        }
+    }
+}
+
+impl Default for FlightConfig {
+    /// The atmosphere model, the default of surfaces and nomograms.
+    fn default() -> Self {
+        Self::new(Model::Atmosphere)
+    }
+}
+
+/// How the flight ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum FlightStatus {
+    /// Lifted off, still climbing at burnout, apex found.
+    Apex,
+    /// Thrust never exceeds weight: the rocket stays on the pad. All heights are 0.
+    NoLiftoff,
+    /// Lifted off but stopped climbing before burnout (back on the pad, or descending at
+    /// burnout). `h_s`, `t_s` are then the highest integration node, not a refined apex.
+    SinksBeforeBurnout,
+}
+
+/// The apex of one flight: the numbers a surface grid needs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Apex {
+    /// How the flight ended; the other fields are 0 where they do not apply.
+    pub status: FlightStatus,
+    /// `t_0`: liftoff time (thrust first exceeds weight), s.
+    pub t_0: f64,
+    /// `t_B`: burnout time (end of the thrust curve), s.
+    pub t_b: f64,
+    /// `h_B`: height above the site at burnout, m.
+    pub h_b: f64,
+    /// `v_B`: velocity at burnout, m/s.
+    pub v_b: f64,
+    /// `t_S`: time of the apex, s from ignition.
+    pub t_s: f64,
+    /// `h_S`: apex height above the site, m.
+    pub h_s: f64,
+    /// Largest velocity at an integration node (at burnout for `fm`), m/s.
+    pub max_velocity_m_s: f64,
+    /// Largest Mach number at an integration node.
+    pub max_mach: f64,
+    /// Liftoff thrust-to-weight `F_avg / (m g(site))`.
+    pub thrust_to_weight: f64,
+}
+
+impl Apex {
+    fn grounded(status: FlightStatus, t_b: f64, thrust_to_weight: f64) -> Self {
+        Self {
+            status,
+            t_0: 0.0,
+            t_b,
+            h_b: 0.0,
+            v_b: 0.0,
+            t_s: 0.0,
+            h_s: 0.0,
+            max_velocity_m_s: 0.0,
+            max_mach: 0.0,
+            thrust_to_weight,
+        }
+    }
+}
+
+/// Something about a flight that deserves the flyer's attention.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum FlightWarning {
+    /// Liftoff thrust-to-weight below 5, the usual safety minimum.
+    LowThrustToWeight {
+        /// `F_avg / (m g)`.
+        ratio: f64,
+    },
+    /// Maximum Mach number above 0.8 with a constant `c_w`, which stops being credible there.
+    HighMachConstantDrag {
+        /// The maximum Mach number.
+        mach: f64,
+    },
+}
+
+/// One point of a sampled trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Sample {
+    /// Time from ignition, s.
+    pub t_s: f64,
+    /// Height above the site, m.
+    pub h_m: f64,
+    /// Velocity, m/s.
+    pub v_m_s: f64,
+    /// Acceleration, m/s^2.
+    pub a_m_s2: f64,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Mach number.
+    pub mach: f64,
+}
+
+/// The full result for one rocket.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Flight {
+    /// The apex and burnout numbers.
+    pub apex: Apex,
+    /// Liftoff mass, kg.
+    pub liftoff_mass_kg: f64,
+    /// `K` at the site, kg/m.
+    pub k_site_kg_m: f64,
+    /// Ideal ejection delay `t_S - t_B`, s (0 unless the status is [`FlightStatus::Apex`]).
+    pub ideal_delay_s: f64,
+    /// The nearest delay the motor is sold with, s.
+    pub nearest_delay_s: Option<f64>,
+    /// `nearest - ideal`, s: positive means the charge fires after the apex.
+    pub delay_error_s: Option<f64>,
+    /// Warnings.
+    pub warnings: Vec<FlightWarning>,
+    /// Sampled trajectory (empty unless requested): every integration node, including the pad
+    /// phase before liftoff and the final coast to the apex.
+    pub trajectory: Vec<Sample>,
+}
+
+/// Maximum Newton iterations of the apex search.
+const MAX_NEWTON: u32 = 50;
+/// Convergence of the apex time, s.
+const APEX_TOL_S: f64 = 1e-10;
+/// Coast steps of the coarse pre-solve that starts the atmosphere model's apex search.
+const COARSE_STEPS: u32 = 12;
+
+/// One linear segment of the thrust curve, with its hoisted constants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Segment {
+    /// Start time, s.
+    t0: f64,
+    /// Duration, s (> 0; vertical steps are dropped).
+    dt: f64,
+    /// Thrust at the start, N.
+    f0: f64,
+    /// `dF/dt`, N/s.
+    slope: f64,
+    /// Impulse delivered before the segment, N s.
+    i0: f64,
+    /// RK4 steps on the segment.
+    steps: u32,
+}
+
+impl Segment {
+    /// Thrust and delivered impulse at `tau` into the segment.
+    #[inline(always)]
+    fn thrust_impulse(&self, tau: f64) -> (f64, f64) {
+        (
+            self.f0 + self.slope * tau,
+            self.i0 + tau * (self.f0 + 0.5 * self.slope * tau),
+        )
+    }
+}
+
+/// A motor, site and configuration prepared for many apex evaluations.
+#[derive(Debug, Clone)]
+pub struct FlightModel {
+    model: Model,
+    gravity: Gravity,
+    steps: Steps,
+    segments: Vec<Segment>,
+    loaded_mass_kg: f64,
+    propellant_mass_kg: f64,
+    total_impulse_ns: f64,
+    burn_time_s: f64,
+    average_thrust_n: f64,
+    /// `m_p / I_tot`, kg/(N s).
+    mass_per_impulse: f64,
+    delays: Delays,
+    site_altitude_m: f64,
+    /// Density that converts a diameter and `c_w` into `K`, kg/m^3.
+    site_density_kg_m3: f64,
+    /// Speed of sound at the site, m/s.
+    site_speed_of_sound_m_s: f64,
+    /// A lower bound of the speed of sound anywhere, m/s (skips Mach evaluations).
+    min_speed_of_sound_m_s: f64,
+    atmosphere: StandardAtmosphere,
+    table: DensityTable,
+    drag_shape: Option<DragShape>,
+}
+
+/// What the integrator evaluates the air and gravity with.
+struct Env<'a, const ATM: bool> {
+    k_half: f64,
+    /// `K / (2 rho(site))`: multiplies the tabulated density in the atmosphere model.
+    k_half_per_rho: f64,
+    z_site: f64,
+    g0: f64,
+    inverse_square: bool,
+    table: &'a DensityTable,
+    inv_a_site: f64,
+    shape: Option<&'a DragShape>,
+}
+
+impl<const ATM: bool> Env<'_, ATM> {
+    /// Gravity (m/s^2) and the drag factor `kd` (kg/m, drag force `kd v|v|`) at height `h`
+    /// above the site and velocity `v`.
+    #[inline(always)]
+    fn air(&self, h: f64, v: f64) -> (f64, f64) {
+        let z = self.z_site + h;
+        let g = if self.inverse_square {
+            let r = EARTH_RADIUS_US76_M / (EARTH_RADIUS_US76_M + z);
+            self.g0 * r * r
+        } else {
+            self.g0
+        };
+        if ATM {
+            let mut kd = self.k_half_per_rho * self.table.density(z);
+            if let Some(s) = self.shape {
+                kd *= s.factor_at(v.abs() / self.table.speed_of_sound(z));
+            }
+            (g, kd)
+        } else {
+            let mut kd = self.k_half;
+            if let Some(s) = self.shape {
+                kd *= s.factor_at(v.abs() * self.inv_a_site);
+            }
+            (g, kd)
+        }
+    }
+
+    /// Without a drag shape: gravity, the drag factor `kd` and their height derivatives at
+    /// height `h` above the site.
+    #[inline(always)]
+    fn air_linear(&self, h: f64) -> Air {
+        let z = self.z_site + h;
+        let (g, dg) = if self.inverse_square {
+            let r = EARTH_RADIUS_US76_M / (EARTH_RADIUS_US76_M + z);
+            let g = self.g0 * r * r;
+            (g, -2.0 * g * r * (1.0 / EARTH_RADIUS_US76_M))
+        } else {
+            (self.g0, 0.0)
+        };
+        let (kd, dkd) = if ATM {
+            let (rho, drho) = self.table.density_slope(z);
+            (self.k_half_per_rho * rho, self.k_half_per_rho * drho)
+        } else {
+            (self.k_half, 0.0)
+        };
+        Air { h, g, dg, kd, dkd }
+    }
+
+    /// One RK4 step of `h' = v`, `v' = F/m - g(h) - kd(h) v|v| / m` from `(h, v)` over `dt`,
+    /// with `(F/m, 1/m)` at the start, middle and end of the step; `air` carries the air data
+    /// linearised near `h` from the previous step and is updated for the next one.
+    ///
+    /// Without a drag shape, gravity and density are evaluated exactly at the predictor
+    /// heights `h + v dt/2` and `h + v dt` and linearised from there: stage 3 sits
+    /// `dt^2 k1 / 4` and stage 4 `dt^2 k2 / 2` above them, and the next step starts within
+    /// `~dt^2 a / 2` of the second (centimetres to a metre), so the neglected second-order term
+    /// is below 1e-9 relative in `rho`. This takes every table lookup off the chain of
+    /// dependent stages (the step is latency-bound), needs two lookups per step, and keeps the
+    /// result a smooth function of the inputs. With a drag shape every stage is exact.
+    #[inline(always)]
+    fn step(
+        &self,
+        (h, v): (f64, f64),
+        dt: f64,
+        air: &mut Air,
+        start: (f64, f64),
+        mid: (f64, f64),
+        end: (f64, f64),
+    ) -> (f64, f64) {
+        let hd = 0.5 * dt;
+        let acc = |(g, kd): (f64, f64), (f_m, inv_m): (f64, f64), v: f64| {
+            (f_m - g) - (kd * inv_m) * (v * v.abs())
+        };
+        let (k1, k2, k3, k4, v2, v3, v4);
+        if self.shape.is_some() {
+            k1 = self.accel(h, v, start.0, start.1);
+            v2 = v + hd * k1;
+            k2 = self.accel(h + hd * v, v2, mid.0, mid.1);
+            v3 = v + hd * k2;
+            k3 = self.accel(h + hd * v2, v3, mid.0, mid.1);
+            v4 = v + dt * k3;
+            k4 = self.accel(h + dt * v3, v4, end.0, end.1);
+        } else if !ATM && !self.inverse_square {
+            // Constant air and gravity: nothing depends on the height.
+            let air = (self.g0, self.k_half);
+            k1 = acc(air, start, v);
+            v2 = v + hd * k1;
+            k2 = acc(air, mid, v2);
+            v3 = v + hd * k2;
+            k3 = acc(air, mid, v3);
+            v4 = v + dt * k3;
+            k4 = acc(air, end, v4);
+        } else {
+            let p2 = h + hd * v;
+            let p4 = h + dt * v;
+            let air2 = self.air_linear(p2);
+            let air4 = self.air_linear(p4);
+            k1 = acc(air.at(h), start, v);
+            v2 = v + hd * k1;
+            k2 = acc((air2.g, air2.kd), mid, v2);
+            v3 = v + hd * k2;
+            k3 = acc(air2.at(p2 + hd * hd * k1), mid, v3);
+            v4 = v + dt * k3;
+            k4 = acc(air4.at(p4 + dt * hd * k2), end, v4);
+            *air = air4;
+        }
+        (
+            h + dt / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4),
+            v + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4),
+        )
+    }
+
+    /// Mach number at height `h` and velocity `v`.
+    fn mach(&self, h: f64, v: f64) -> f64 {
+        if ATM {
+            v.abs() / self.table.speed_of_sound(self.z_site + h)
+        } else {
+            v.abs() * self.inv_a_site
+        }
+    }
+
+    /// Gravity at height `h` above the site.
+    fn gravity(&self, h: f64) -> f64 {
+        self.air(h, 0.0).0
+    }
+
+    /// Acceleration with thrust per mass `f_m = F/m` and inverse mass `inv_m`, written so that
+    /// the velocity enters through one multiply-add (the RK4 stages are latency-bound).
+    #[inline(always)]
+    fn accel(&self, h: f64, v: f64, f_m: f64, inv_m: f64) -> f64 {
+        let (g, kd) = self.air(h, v);
+        (f_m - g) - (kd * inv_m) * (v * v.abs())
+    }
+}
+
+/// Gravity and drag factor linearised about a height (see [`Env::step`]).
+#[derive(Clone, Copy)]
+struct Air {
+    h: f64,
+    g: f64,
+    dg: f64,
+    kd: f64,
+    dkd: f64,
+}
+
+impl Air {
+    /// `(g, kd)` at height `h` near `self.h`.
+    #[inline(always)]
+    fn at(&self, h: f64) -> (f64, f64) {
+        let d = h - self.h;
+        (self.g + self.dg * d, self.kd + self.dkd * d)
+    }
+}
+
+/// Collects trajectory samples, or nothing (the hot path).
+trait Recorder {
+    const ON: bool;
+    fn push(&mut self, s: Sample);
+}
+
+impl Recorder for () {
+    const ON: bool = false;
+    fn push(&mut self, _: Sample) {}
+}
+
+impl Recorder for Vec<Sample> {
+    const ON: bool = true;
+    fn push(&mut self, s: Sample) {
+        Vec::push(self, s);
+    }
+}
+
+/// State at the end of the burn phase.
+struct Burnout {
+    status: FlightStatus,
+    h: f64,
+    v: f64,
+    max_v: f64,
+    max_mach: f64,
+    max_h: f64,
+    t_max_h: f64,
+}
+
+/// The first `tau` in `[0, len]` where `a tau^2 + b tau + c` crosses zero upwards (`c <= 0`).
+fn first_upward_root(a: f64, b: f64, c: f64, len: f64) -> Option<f64> {
+    let disc = b * b - 4.0 * a * c;
+    if !(disc >= 0.0) {
+        return None;
+    }
+    let q = -0.5 * (b + disc.sqrt().copysign(b));
+    let (r1, r2) = (q / a, c / q);
+    let (lo, hi) = if r1 <= r2 { (r1, r2) } else { (r2, r1) };
+    let upward = |r: f64| 2.0 * a * r + b > 0.0;
+    let slack = 1e-12 * len;
+    [lo, hi]
+        .into_iter()
+        .find(|&r| r >= -slack && r <= len + slack && upward(r))
+        .map(|r| r.clamp(0.0, len))
+}
+
+impl FlightModel {
+    /// Prepares a motor at a site with a configuration.
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] for an invalid motor field, site altitude, temperature offset,
+    /// `g0`, density or step count; [`Error::InvalidConfig`] for `fm` with inverse-square
+    /// gravity or a drag shape.
+    pub fn new(motor: &Motor, site: &LaunchSite, config: &FlightConfig) -> Result<Self> {
+        motor.validate()?;
+        site.validate()?;
+        config.gravity.validate()?;
+        config.steps.validate()?;
+        if config.model == Model::Fm {
+            if config.gravity.model != GravityModel::Constant {
+                return Err(Error::InvalidConfig {
+                    parameter: "gravity",
+                    reason: "the fm closed form needs constant gravity".to_owned(),
+                });
+            }
+            if config.drag_shape.is_some() {
+                return Err(Error::InvalidConfig {
+                    parameter: "drag shape",
+                    reason: "the fm closed form needs a constant c_w".to_owned(),
+                });
+            }
+        }
+        let atmosphere = StandardAtmosphere::new(site.temperature_offset_k)?;
+        let site_state = atmosphere.at(site.altitude_m);
+        let site_density_kg_m3 = match config.density_kg_m3 {
+            None => site_state.density_kg_m3,
+            Some(rho) if rho.is_finite() && rho > 0.0 && rho <= 10.0 => rho,
+            Some(rho) => {
+                return Err(Error::OutOfRange {
+                    name: "density",
+                    value: rho,
+                    allowed: "finite, > 0 and <= 10 kg/m^3",
+                });
+            }
+        };
+        let curve = &motor.curve;
+        let (t, f, imp) = (
+            curve.times_s(),
+            curve.thrusts_n(),
+            curve.cumulative_impulse_ns(),
+        );
+        let t_b = curve.burn_time_s();
+        let steps = config.steps;
+        let segments = (0..t.len() - 1)
+            .filter(|&i| t[i + 1] > t[i])
+            .map(|i| {
+                let dt = t[i + 1] - t[i];
+                let share = (f64::from(steps.burn_min) * dt / t_b).ceil();
+                // `share` is at most burn_min (<= 1e6), so the conversion is exact.
+                #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+                let share = share as u32;
+                Segment {
+                    t0: t[i],
+                    dt,
+                    f0: f[i],
+                    slope: (f[i + 1] - f[i]) / dt,
+                    i0: imp[i],
+                    steps: steps.per_segment.max(share),
+                }
+            })
+            .collect();
+        let table = DensityTable::new(&atmosphere);
+        // The coldest standard temperature is 186.87 K at the top of layer 7, isothermal above.
+        let min_speed_of_sound_m_s = 0.999 * speed_of_sound(186.8 + site.temperature_offset_k);
+        Ok(Self {
+            model: config.model,
+            gravity: config.gravity,
+            steps: config.steps,
+            segments,
+            loaded_mass_kg: motor.loaded_mass_kg,
+            propellant_mass_kg: motor.propellant_mass_kg,
+            total_impulse_ns: curve.total_impulse_ns(),
+            burn_time_s: curve.burn_time_s(),
+            average_thrust_n: curve.average_thrust_n(),
+            mass_per_impulse: motor.propellant_mass_kg / curve.total_impulse_ns(),
+            delays: motor.delays.clone(),
+            site_altitude_m: site.altitude_m,
+            site_density_kg_m3,
+            site_speed_of_sound_m_s: site_state.speed_of_sound_m_s,
+            min_speed_of_sound_m_s,
+            atmosphere,
+            table,
+            drag_shape: config.drag_shape.clone(),
+        })
+    }
+
+    /// The model level.
+    #[must_use]
+    pub fn model(&self) -> Model {
+        self.model
+    }
+
+    /// The density that converts a diameter and `c_w` into `K`, kg/m^3.
+    #[must_use]
+    pub fn site_density_kg_m3(&self) -> f64 {
+        self.site_density_kg_m3
+    }
+
+    /// Speed of sound at the site, m/s.
+    #[must_use]
+    pub fn site_speed_of_sound_m_s(&self) -> f64 {
+        self.site_speed_of_sound_m_s
+    }
+
+    /// The atmosphere of the site (standard day shifted by the site's temperature offset).
+    #[must_use]
+    pub fn atmosphere(&self) -> &StandardAtmosphere {
+        &self.atmosphere
+    }
+
+    /// `K` at the site for a drag description, kg/m.
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] for a negative or non-finite `K`, diameter or `c_w`.
+    pub fn k_site(&self, drag: &Drag) -> Result<f64> {
+        match *drag {
+            Drag::K(k) => check_k(k),
+            Drag::Body { diameter_m, c_w } => {
+                if !(diameter_m.is_finite() && diameter_m >= 0.0) {
+                    return Err(Error::OutOfRange {
+                        name: "diameter",
+                        value: diameter_m,
+                        allowed: "finite and >= 0 m",
+                    });
+                }
+                if !(c_w.is_finite() && c_w >= 0.0) {
+                    return Err(Error::OutOfRange {
+                        name: "c_w",
+                        value: c_w,
+                        allowed: "finite and >= 0",
+                    });
+                }
+                let area = std::f64::consts::PI * diameter_m * diameter_m / 4.0;
+                check_k(self.site_density_kg_m3 * area * c_w)
+            }
+        }
+    }
+
+    fn check_mass(&self, liftoff_mass_kg: f64) -> Result<()> {
+        if !liftoff_mass_kg.is_finite() || liftoff_mass_kg <= 0.0 {
+            return Err(Error::OutOfRange {
+                name: "liftoff mass",
+                value: liftoff_mass_kg,
+                allowed: "finite and > 0 kg",
+            });
+        }
+        if liftoff_mass_kg < self.loaded_mass_kg {
+            return Err(Error::LiftoffMassBelowMotor {
+                liftoff_mass_kg,
+                motor_loaded_mass_kg: self.loaded_mass_kg,
+            });
+        }
+        if liftoff_mass_kg - self.propellant_mass_kg <= 0.0 {
+            return Err(Error::OutOfRange {
+                name: "liftoff mass",
+                value: liftoff_mass_kg,
+                allowed: "above the propellant mass (the burnt-out mass must be > 0)",
+            });
+        }
+        Ok(())
+    }
+
+    fn env(&self, k: f64) -> Env<'_, false> {
+        self.env_generic(k)
+    }
+
+    fn env_generic<const ATM: bool>(&self, k: f64) -> Env<'_, ATM> {
+        Env {
+            k_half: 0.5 * k,
+            k_half_per_rho: 0.5 * k / self.table.density(self.site_altitude_m),
+            z_site: self.site_altitude_m,
+            g0: self.gravity.g0_m_s2,
+            inverse_square: self.gravity.model == GravityModel::InverseSquare,
+            table: &self.table,
+            inv_a_site: 1.0 / self.site_speed_of_sound_m_s,
+            shape: self.drag_shape.as_ref(),
+        }
+    }
+
+    /// The apex of a rocket of liftoff mass `m` (kg) and site drag parameter `K` (kg/m):
+    /// the hot call of surface grids; allocates nothing.
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] or [`Error::LiftoffMassBelowMotor`] for invalid inputs;
+    /// [`Error::ApexNotConverged`] or [`Error::Diverged`] if the numerics fail (never a silent
+    /// result). A rocket that stays on the pad or sinks back is a status, not an error.
+    pub fn apex(&self, liftoff_mass_kg: f64, k_site_kg_m: f64) -> Result<Apex> {
+        self.check_mass(liftoff_mass_kg)?;
+        check_k(k_site_kg_m)?;
+        match self.model {
+            Model::Fm => Ok(self.fm_apex(liftoff_mass_kg, k_site_kg_m)),
+            Model::Curve => self.run(&self.env(k_site_kg_m), liftoff_mass_kg, &mut ()),
+            Model::Atmosphere => {
+                let env = self.env_generic::<true>(k_site_kg_m);
+                self.run(&env, liftoff_mass_kg, &mut ())
+            }
+        }
+    }
+
+    /// The full result for one rocket, with the sampled trajectory if `trajectory` is set.
+    ///
+    /// # Errors
+    /// As [`FlightModel::apex`], plus invalid drag inputs (see [`FlightModel::k_site`]).
+    pub fn simulate(&self, rocket: &Rocket, trajectory: bool) -> Result<Flight> {
+        let k = self.k_site(&rocket.drag)?;
+        let m = rocket.liftoff_mass_kg;
+        self.check_mass(m)?;
+        let mut samples = Vec::new();
+        let apex = match (self.model, trajectory) {
+            (Model::Fm, _) => {
+                let apex = self.fm_apex(m, k);
+                if trajectory {
+                    self.fm_trajectory(m, k, &apex, &mut samples);
+                }
+                apex
+            }
+            (Model::Curve, false) => self.run(&self.env(k), m, &mut ())?,
+            (Model::Curve, true) => self.run(&self.env(k), m, &mut samples)?,
+            (Model::Atmosphere, false) => self.run(&self.env_generic::<true>(k), m, &mut ())?,
+            (Model::Atmosphere, true) => self.run(&self.env_generic::<true>(k), m, &mut samples)?,
+        };
+        let flies = apex.status == FlightStatus::Apex;
+        let ideal_delay_s = if flies { apex.t_s - apex.t_b } else { 0.0 };
+        let nearest_delay_s = if flies {
+            self.delays.nearest(ideal_delay_s)
+        } else {
+            None
+        };
+        let mut warnings = Vec::new();
+        if apex.thrust_to_weight < 5.0 {
+            warnings.push(FlightWarning::LowThrustToWeight {
+                ratio: apex.thrust_to_weight,
+            });
+        }
+        if self.drag_shape.is_none() && apex.max_mach > 0.8 {
+            warnings.push(FlightWarning::HighMachConstantDrag {
+                mach: apex.max_mach,
+            });
+        }
+        Ok(Flight {
+            apex,
+            liftoff_mass_kg: m,
+            k_site_kg_m: k,
+            ideal_delay_s,
+            nearest_delay_s,
+            delay_error_s: nearest_delay_s.map(|d| d - ideal_delay_s),
+            warnings,
+            trajectory: samples,
+        })
+    }
+
+    fn thrust_to_weight(&self, m: f64) -> f64 {
+        self.average_thrust_n / (m * self.gravity.at(self.site_altitude_m))
+    }
+
+    fn fm_apex(&self, m: f64, k: f64) -> Apex {
+        let g = self.gravity.g0_m_s2;
+        let ttw = self.thrust_to_weight(m);
+        match closed_form::fm_flight(
+            m,
+            self.propellant_mass_kg,
+            self.total_impulse_ns,
+            self.burn_time_s,
+            k,
+            g,
+        ) {
+            None => Apex::grounded(FlightStatus::NoLiftoff, self.burn_time_s, ttw),
+            Some((v_b, h_b, t_s, h_s)) => Apex {
+                status: FlightStatus::Apex,
+                t_0: 0.0,
+                t_b: self.burn_time_s,
+                h_b,
+                v_b,
+                t_s,
+                h_s,
+                max_velocity_m_s: v_b,
+                max_mach: v_b / self.site_speed_of_sound_m_s,
+                thrust_to_weight: ttw,
+            },
+        }
+    }
+
+    /// Samples of the `fm` closed-form trajectory: 50 points per phase.
+    fn fm_trajectory(&self, m: f64, k: f64, apex: &Apex, out: &mut Vec<Sample>) {
+        let g = self.gravity.g0_m_s2;
+        let m_star = m - 0.5 * self.propellant_mass_kg;
+        let m0 = m - self.propellant_mass_kg;
+        let inv_a = 1.0 / self.site_speed_of_sound_m_s;
+        if apex.status != FlightStatus::Apex {
+            return;
+        }
+        let f = self.average_thrust_n;
+        for i in 0..=50 {
+            let t = self.burn_time_s * f64::from(i) / 50.0;
+            let (v, h) = closed_form::burn(f, m_star, k, g, t).unwrap_or((0.0, 0.0));
+            out.push(Sample {
+                t_s: t,
+                h_m: h,
+                v_m_s: v,
+                a_m_s2: (f - 0.5 * k * v * v) / m_star - g,
+                mass_kg: m_star,
+                mach: v * inv_a,
+            });
+        }
+        let coast = apex.t_s - apex.t_b;
+        for i in 1..=50 {
+            let tau = coast * f64::from(i) / 50.0;
+            let (v, dh) = closed_form::coast_state(apex.v_b, m0, k, g, tau);
+            out.push(Sample {
+                t_s: apex.t_b + tau,
+                h_m: apex.h_b + dh,
+                v_m_s: v,
+                a_m_s2: -0.5 * k * v * v / m0 - g,
+                mass_kg: m0,
+                mach: v * inv_a,
+            });
+        }
+    }
+
+    /// Liftoff: the segment and the time into it where thrust first exceeds weight.
+    ///
+    /// On a linear segment `F - m g = a tau^2 + b tau + c` exactly (the mass is quadratic).
+    fn liftoff(&self, m: f64, g_pad: f64) -> Option<(usize, f64)> {
+        let cm = self.mass_per_impulse;
+        for (j, s) in self.segments.iter().enumerate() {
+            let c = s.f0 - g_pad * (m - cm * s.i0);
+            if c > 0.0 {
+                return Some((j, 0.0));
+            }
+            let a = 0.5 * g_pad * cm * s.slope;
+            let b = s.slope + g_pad * cm * s.f0;
+            if let Some(tau) = first_upward_root(a, b, c, s.dt) {
+                return Some((j, tau));
+            }
+        }
+        None
+    }
+
+    /// The fixed-step flight: liftoff, burn, Newton apex search.
+    fn run<const ATM: bool, R: Recorder>(
+        &self,
+        env: &Env<'_, ATM>,
+        m: f64,
+        rec: &mut R,
+    ) -> Result<Apex> {
+        let ttw = self.thrust_to_weight(m);
+        let g_pad = env.gravity(0.0);
+        let Some((j0, tau0)) = self.liftoff(m, g_pad) else {
+            if R::ON {
+                self.pad_samples(m, self.burn_time_s, rec);
+            }
+            return Ok(Apex::grounded(
+                FlightStatus::NoLiftoff,
+                self.burn_time_s,
+                ttw,
+            ));
+        };
+        let t_0 = self.segments[j0].t0 + tau0;
+        if R::ON {
+            self.pad_samples(m, t_0, rec);
+        }
+        let b = self.burn(env, m, j0, tau0, rec)?;
+        let mut apex = Apex {
+            status: b.status,
+            t_0,
+            t_b: self.burn_time_s,
+            h_b: b.h,
+            v_b: b.v,
+            t_s: b.t_max_h,
+            h_s: b.max_h,
+            max_velocity_m_s: b.max_v,
+            max_mach: b.max_mach,
+            thrust_to_weight: ttw,
+        };
+        if b.status != FlightStatus::Apex {
+            return Ok(apex);
+        }
+        let m0 = m - self.propellant_mass_kg;
+        let (t_s, h_s) = self.apex_search(env, m0, b.h, b.v)?;
+        if R::ON {
+            self.coast_to(env, m0, (b.h, b.v), t_s, self.steps.coast, rec)?;
+        }
+        apex.t_s = t_s;
+        apex.h_s = h_s;
+        Ok(apex)
+    }
+
+    /// Samples of the rocket resting on the pad from ignition to `t_end`.
+    fn pad_samples<R: Recorder>(&self, m: f64, t_end: f64, rec: &mut R) {
+        let mut push = |t: f64| {
+            rec.push(Sample {
+                t_s: t,
+                h_m: 0.0,
+                v_m_s: 0.0,
+                a_m_s2: 0.0,
+                mass_kg: m - self.mass_per_impulse * self.impulse_at(t),
+                mach: 0.0,
+            });
+        };
+        push(0.0);
+        if t_end > 0.0 {
+            push(t_end);
+        }
+    }
+
+    fn impulse_at(&self, t: f64) -> f64 {
+        let j = self
+            .segments
+            .partition_point(|s| s.t0 <= t)
+            .saturating_sub(1);
+        match self.segments.get(j) {
+            Some(s) => s.thrust_impulse((t - s.t0).clamp(0.0, s.dt)).1,
+            None => 0.0,
+        }
+    }
+
+    /// RK4 over the burn from liftoff (segment `j0`, `tau0` into it) to burnout.
+    fn burn<const ATM: bool, R: Recorder>(
+        &self,
+        env: &Env<'_, ATM>,
+        m: f64,
+        j0: usize,
+        tau0: f64,
+        rec: &mut R,
+    ) -> Result<Burnout> {
+        let cm = self.mass_per_impulse;
+        let (mut h, mut v) = (0.0_f64, 0.0_f64);
+        let (mut max_v, mut max_mach, mut max_h, mut t_max_h) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0);
+        let mass_at = |s: &Segment, tau: f64| {
+            let (f, i) = s.thrust_impulse(tau);
+            let inv_m = 1.0 / (m - cm * i);
+            (f * inv_m, inv_m)
+        };
+        let mut air = env.air_linear(0.0);
+        for (idx, s) in self.segments[j0..].iter().enumerate() {
+            let start = if idx == 0 { tau0 } else { 0.0 };
+            let n = s.steps;
+            let dt = (s.dt - start) / f64::from(n);
+            if !(dt > 0.0) {
+                continue;
+            }
+            let (mut f_a, mut im_a) = mass_at(s, start);
+            for k in 0..n {
+                let tau = start + f64::from(k) * dt;
+                let tau_e = if k + 1 == n {
+                    s.dt
+                } else {
+                    start + f64::from(k + 1) * dt
+                };
+                let (f_m, im_m) = mass_at(s, tau + 0.5 * dt);
+                let (f_e, im_e) = mass_at(s, tau_e);
+                (h, v) = env.step((h, v), dt, &mut air, (f_a, im_a), (f_m, im_m), (f_e, im_e));
+                f_a = f_e;
+                im_a = im_e;
+                let t = s.t0 + tau_e;
+                if !(h.is_finite() && v.is_finite()) {
+                    return Err(Error::Diverged {
+                        phase: "burn",
+                        time_s: s.t0 + tau,
+                    });
+                }
+                if h < 0.0 {
+                    return Ok(Burnout {
+                        status: FlightStatus::SinksBeforeBurnout,
+                        h: 0.0,
+                        v: 0.0,
+                        max_v,
+                        max_mach,
+                        max_h,
+                        t_max_h,
+                    });
+                }
+                if h > max_h {
+                    max_h = h;
+                    t_max_h = t;
+                }
+                if v > max_v {
+                    max_v = v;
+                }
+                // Mach only where it can beat the maximum so far (a >= min_speed_of_sound).
+                if v > max_mach * self.min_speed_of_sound_m_s {
+                    max_mach = max_mach.max(env.mach(h, v));
+                }
+                if R::ON {
+                    rec.push(Sample {
+                        t_s: t,
+                        h_m: h,
+                        v_m_s: v,
+                        a_m_s2: env.accel(h, v, f_e, im_e),
+                        mass_kg: 1.0 / im_e,
+                        mach: env.mach(h, v),
+                    });
+                }
+            }
+        }
+        let status = if v > 0.0 {
+            FlightStatus::Apex
+        } else {
+            FlightStatus::SinksBeforeBurnout
+        };
+        Ok(Burnout {
+            status,
+            h,
+            v,
+            max_v,
+            max_mach,
+            max_h,
+            t_max_h,
+        })
+    }
+
+    /// RK4 over the coast from burnout `(h_b, v_b)` to time `t_end` in exactly `n` steps.
+    #[allow(clippy::too_many_arguments)]
+    fn coast_to<const ATM: bool, R: Recorder>(
+        &self,
+        env: &Env<'_, ATM>,
+        m0: f64,
+        (h_b, v_b): (f64, f64),
+        t_end: f64,
+        n: u32,
+        rec: &mut R,
+    ) -> Result<(f64, f64)> {
+        let dt = (t_end - self.burn_time_s) / f64::from(n);
+        let inv_m = 1.0 / m0;
+        let coast = (0.0, inv_m);
+        let (mut h, mut v) = (h_b, v_b);
+        let mut air = env.air_linear(h);
+        for k in 0..n {
+            (h, v) = env.step((h, v), dt, &mut air, coast, coast, coast);
+            if R::ON {
+                rec.push(Sample {
+                    t_s: self.burn_time_s + f64::from(k + 1) * dt,
+                    h_m: h,
+                    v_m_s: v,
+                    a_m_s2: env.accel(h, v, 0.0, inv_m),
+                    mass_kg: m0,
+                    mach: env.mach(h, v),
+                });
+            }
+        }
+        if h.is_finite() && v.is_finite() {
+            Ok((h, v))
+        } else {
+            Err(Error::Diverged {
+                phase: "coast",
+                time_s: self.burn_time_s,
+            })
+        }
+    }
+
+    /// Newton on the coast end time: `T <- T + v(T)/g(h(T))`, from the closed-form coast.
+    fn apex_search<const ATM: bool>(
+        &self,
+        env: &Env<'_, ATM>,
+        m0: f64,
+        h_b: f64,
+        v_b: f64,
+    ) -> Result<(f64, f64)> {
+        let t_b = self.burn_time_s;
+        // Closed-form coast with the drag and gravity at burnout; in the atmosphere, once more
+        // with the density halfway up the estimated coast.
+        let k = 2.0 * env.k_half;
+        let ratio = |h: f64| {
+            if ATM {
+                self.table.density(self.site_altitude_m + h)
+                    / self.table.density(self.site_altitude_m)
+            } else {
+                1.0
+            }
+        };
+        let (mut dt_est, dh_est) = closed_form::coast(v_b, m0, k * ratio(h_b), env.gravity(h_b));
+        let mut t_end = t_b + dt_est;
+        if ATM {
+            // The closed form with the density halfway up, then a coarse Newton solve (12
+            // steps, 1e-6 s) so that the fine search needs one confirming iteration only.
+            let h_mid = h_b + 0.5 * dh_est;
+            dt_est = closed_form::coast(v_b, m0, k * ratio(h_mid), env.gravity(h_mid)).0;
+            t_end = t_b + dt_est;
+            for _ in 0..MAX_NEWTON {
+                let (h, v) = self.coast_to(env, m0, (h_b, v_b), t_end, COARSE_STEPS, &mut ())?;
+                let d = v / env.gravity(h);
+                let next = t_end + d;
+                t_end = if next > t_b {
+                    next
+                } else {
+                    t_b + 0.5 * (t_end - t_b)
+                };
+                if d.abs() < 1e-6 {
+                    break;
+                }
+            }
+        }
+        let mut last = f64::INFINITY;
+        for _ in 0..MAX_NEWTON {
+            let (h, v) = self.coast_to(env, m0, (h_b, v_b), t_end, self.steps.coast, &mut ())?;
+            let g = env.gravity(h);
+            let d = v / g;
+            last = d;
+            let mut next = t_end + d;
+            if !(next > t_b) {
+                next = t_b + 0.5 * (t_end - t_b);
+            }
+            if d.abs() < APEX_TOL_S {
+                return Ok((next, h + d * (v - 0.5 * g * d)));
+            }
+            t_end = next;
+        }
+        Err(Error::ApexNotConverged {
+            iterations: MAX_NEWTON,
+            last_step_s: last,
+        })
+    }
+}
+
+fn check_k(k: f64) -> Result<f64> {
+    if k.is_finite() && k >= 0.0 {
+        Ok(k)
+    } else {
+        Err(Error::OutOfRange {
+            name: "K",
+            value: k,
+            allowed: "finite and >= 0 kg/m",
+        })
+    }
+}
+
+/// One rocket on one motor at one site: [`FlightModel::new`] then [`FlightModel::simulate`].
+///
+/// # Errors
+/// As [`FlightModel::new`] and [`FlightModel::simulate`].
+pub fn simulate(
+    motor: &Motor,
+    rocket: &Rocket,
+    site: &LaunchSite,
+    config: &FlightConfig,
+    trajectory: bool,
+) -> Result<Flight> {
+    FlightModel::new(motor, site, config)?.simulate(rocket, trajectory)
+}

@@ -1,0 +1,649 @@
+//! The flight engine against independent sources: the closed form, the vacuum solution, the
+//! published U.S. Standard Atmosphere 1976 table, and the adaptive reference integrator of
+//! `reference.rs` on synthetic curves and on real catalogue motors of every class A–O.
+
+use proptest::prelude::*;
+use rocketgram_core::atmosphere::StandardAtmosphere;
+use rocketgram_core::closed_form;
+use rocketgram_core::{
+    Apex, Delays, Drag, DragShape, Error, FlightConfig, FlightModel, FlightStatus, FlightWarning,
+    Gravity, GravityModel, LaunchSite, Model, Motor, Rocket, Steps, ThrustCurve,
+};
+
+use crate::reference::{RefAir, RefProblem, solve};
+
+/// A motor from hand-written points.
+pub fn motor(points: &[(f64, f64)], propellant_kg: f64, loaded_kg: f64, delays: &[f64]) -> Motor {
+    Motor {
+        designation: "TEST".to_owned(),
+        manufacturer: "Test".to_owned(),
+        diameter_m: 0.038,
+        length_m: 0.3,
+        propellant_mass_kg: propellant_kg,
+        loaded_mass_kg: loaded_kg,
+        delays: Delays {
+            seconds: delays.to_vec(),
+            plugged: false,
+        },
+        curve: ThrustCurve::new(points).unwrap(),
+        mass_curve: None,
+    }
+}
+
+/// A hand-drawn 38 mm J-class curve with an ignition spike and a long tail (J350W-like shape;
+/// not the catalogue data).
+pub fn synthetic_j() -> Motor {
+    motor(
+        &[
+            (0.0, 0.0),
+            (0.04, 700.0),
+            (0.4, 515.0),
+            (0.8, 415.0),
+            (1.2, 345.0),
+            (1.4, 300.0),
+            (1.5, 180.0),
+            (1.7, 80.0),
+            (1.9, 25.0),
+            (2.0, 0.0),
+        ],
+        0.376,
+        0.651,
+        &[6.0, 10.0, 14.0],
+    )
+}
+
+fn model(m: &Motor, site: &LaunchSite, config: &FlightConfig) -> FlightModel {
+    FlightModel::new(m, site, config).unwrap()
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a / b - 1.0).abs()
+}
+
+#[test]
+fn fm_closed_form_matches_fixed_step_integration_of_the_same_model() {
+    // With m_p = 0 and a rectangular curve the `curve` model *is* the fm model (constant
+    // thrust F_avg, constant mass, constant rho and g); integrate it finely with the engine.
+    let m = motor(&[(0.0, 40.0), (1.5, 40.0)], 0.0, 0.2, &[]);
+    let fine = FlightConfig {
+        steps: Steps {
+            per_segment: 4000,
+            burn_min: 0,
+            coast: 4000,
+        },
+        ..FlightConfig::new(Model::Curve)
+    };
+    let site = LaunchSite::default();
+    let fm = model(&m, &site, &FlightConfig::new(Model::Fm));
+    let num = model(&m, &site, &fine);
+    for k in [0.0, 1e-9, 1e-4, 1e-3, 0.01, 0.05] {
+        for mass in [0.5, 1.0, 2.0] {
+            let a = fm.apex(mass, k).unwrap();
+            let b = num.apex(mass, k).unwrap();
+            assert_eq!(b.t_0, 0.0);
+            for (x, y, what) in [
+                (a.v_b, b.v_b, "v_B"),
+                (a.h_b, b.h_b, "h_B"),
+                (a.h_s, b.h_s, "h_S"),
+                (a.t_s, b.t_s, "t_S"),
+            ] {
+                assert!(rel(x, y) < 1e-9, "{what} K={k} m={mass}: {x} vs {y}");
+            }
+        }
+    }
+}
+
+#[test]
+fn fm_closed_form_matches_adaptive_integration_with_propellant() {
+    // The fm model with m_p > 0 (burn at m* = m - m_p/2, coast at m0) integrated by the
+    // adaptive reference, each phase at its own constant mass.
+    let (f, t_b, m_p, mass, g) = (60.0, 1.2, 0.05, 0.6, 9.80665);
+    for k in [0.0, 1e-5, 2e-3, 0.02, 0.2] {
+        let (v_b, h_b, t_s, h_s) = closed_form::fm_flight(mass, m_p, f * t_b, t_b, k, g).unwrap();
+        let r = solve(&RefProblem {
+            points: vec![(0.0, f), (t_b, f)],
+            propellant_kg: 0.0,
+            mass_kg: mass - 0.5 * m_p,
+            k,
+            site_m: 0.0,
+            g0: g,
+            air: RefAir::Constant,
+            shape: None,
+            coast_mass_kg: Some(mass - m_p),
+        })
+        .unwrap();
+        for (x, y, what) in [
+            (v_b, r.v_b, "v_B"),
+            (h_b, r.h_b, "h_B"),
+            (t_s, r.t_s, "t_S"),
+            (h_s, r.h_s, "h_S"),
+        ] {
+            assert!(rel(x, y) < 1e-9, "{what} K={k}: {x} vs {y}");
+        }
+        // The sampled coast state reaches v = 0 exactly at the closed-form apex time.
+        let (v_apex, dh) = closed_form::coast_state(v_b, mass - m_p, k, g, t_s - t_b);
+        assert!(
+            v_apex.abs() < 1e-9 * v_b && rel(h_b + dh, h_s) < 1e-12,
+            "K={k}"
+        );
+    }
+}
+
+#[test]
+fn us76_matches_the_published_table() {
+    // U.S. Standard Atmosphere 1976 (NOAA-S/T 76-1562), Table I, geometric altitude:
+    // T [K], p [Pa], rho [kg/m^3], a [m/s]. Densities as in dissertation-digest.md §1.8.
+    let table = [
+        (1e3, 281.651, 8.9876e4, 1.1117, 336.43),
+        (5e3, 255.676, 5.4048e4, 7.3643e-1, 320.55),
+        (10e3, 223.252, 2.6500e4, 4.1351e-1, 299.53),
+        (15e3, 216.650, 1.2111e4, 1.9476e-1, 295.07),
+        (20e3, 216.650, 5.5293e3, 8.8910e-2, 295.07),
+        (25e3, 221.552, 2.5492e3, 4.0084e-2, 298.39),
+        (30e3, 226.509, 1.1970e3, 1.8410e-2, 301.71),
+        (40e3, 250.350, 2.8714e2, 3.9957e-3, 317.19),
+        (50e3, 270.650, 7.9779e1, 1.0269e-3, 329.80),
+        (60e3, 247.021, 2.1958e1, 3.0968e-4, 315.07),
+        (70e3, 219.585, 5.2209, 8.2829e-5, 297.06),
+        (80e3, 198.639, 1.0524, 1.8458e-5, 282.54),
+        (86e3, 186.87, 3.7338e-1, 6.958e-6, 274.10),
+    ];
+    let atm = StandardAtmosphere::standard();
+    let s0 = atm.at(0.0);
+    assert_eq!(s0.pressure_pa, 101_325.0);
+    assert!(rel(s0.density_kg_m3, 1.225) < 1e-5 && rel(s0.speed_of_sound_m_s, 340.29) < 2e-5);
+    for (z, t, p, rho, a) in table {
+        let s = atm.at(z);
+        // Above 80 km the standard's kinetic temperature carries the molecular-weight factor
+        // M/M0 (0.99958 at 86 km: 0.08 K); this model keeps M constant, as the digest does, so
+        // T is the molecular temperature there (p, rho and a are unaffected by that factor).
+        let t_tol = if z > 80e3 { 0.1 } else { 6e-3 };
+        assert!(
+            (s.temperature_k - t).abs() < t_tol,
+            "T at {z}: {}",
+            s.temperature_k
+        );
+        assert!(rel(s.pressure_pa, p) < 1e-4, "p at {z}: {}", s.pressure_pa);
+        assert!(
+            rel(s.density_kg_m3, rho) < 1.5e-4,
+            "rho at {z}: {}",
+            s.density_kg_m3
+        );
+        assert!(
+            rel(s.speed_of_sound_m_s, a) < 5e-5,
+            "a at {z}: {}",
+            s.speed_of_sound_m_s
+        );
+    }
+}
+
+/// The reference problem of a motor, rocket and configuration.
+pub fn ref_problem(m: &Motor, mass: f64, k: f64, site_m: f64, config: &FlightConfig) -> RefProblem {
+    let c = &m.curve;
+    RefProblem {
+        points: c
+            .times_s()
+            .iter()
+            .copied()
+            .zip(c.thrusts_n().iter().copied())
+            .collect(),
+        propellant_kg: m.propellant_mass_kg,
+        mass_kg: mass,
+        k,
+        site_m,
+        g0: config.gravity.g0_m_s2,
+        air: match config.model {
+            Model::Atmosphere => RefAir::Standard,
+            _ => RefAir::Constant,
+        },
+        shape: config.drag_shape.as_ref().map(|s| s.points().collect()),
+        coast_mass_kg: None,
+    }
+}
+
+/// Worst relative errors `(h_S, t_S)` of the engine against the reference over cases.
+pub fn worst_errors(cases: &[(Motor, f64, f64, f64)], config: &FlightConfig) -> (f64, f64) {
+    let (mut eh, mut et) = (0.0_f64, 0.0_f64);
+    for (m, mass, k, site_m) in cases {
+        let site = LaunchSite {
+            altitude_m: *site_m,
+            temperature_offset_k: 0.0,
+        };
+        let a = model(m, &site, config).apex(*mass, *k).unwrap();
+        let r = solve(&ref_problem(m, *mass, *k, *site_m, config));
+        match r {
+            None => assert_ne!(a.status, FlightStatus::Apex, "{}", m.designation),
+            Some(r) => {
+                assert_eq!(
+                    a.status,
+                    FlightStatus::Apex,
+                    "{} m={mass} K={k}",
+                    m.designation
+                );
+                assert!((a.t_0 - r.t_0).abs() < 1e-12, "t_0 {} vs {}", a.t_0, r.t_0);
+                eh = eh.max(rel(a.h_s, r.h_s));
+                et = et.max(rel(a.t_s, r.t_s));
+            }
+        }
+    }
+    (eh, et)
+}
+
+fn synthetic_cases() -> Vec<(Motor, f64, f64, f64)> {
+    let j = synthetic_j();
+    let mut cases = Vec::new();
+    for (mass, k, site) in [
+        (0.9, 0.0, 0.0),
+        (1.5, 1e-3, 0.0),
+        (3.0, 5e-3, 1500.0),
+        (6.0, 0.02, 0.0),
+        (14.0, 0.01, 0.0),
+    ] {
+        cases.push((j.clone(), mass, k, site));
+    }
+    // A slow ramp: liftoff well inside the first segment, with propellant mass.
+    let ramp = motor(
+        &[(0.0, 0.0), (0.5, 30.0), (3.0, 10.0), (3.2, 0.0)],
+        0.03,
+        0.06,
+        &[],
+    );
+    cases.push((ramp.clone(), 0.3, 2e-4, 0.0));
+    cases.push((ramp, 1.2, 1e-3, 0.0));
+    cases
+}
+
+#[test]
+fn curve_and_atmosphere_match_the_reference_on_synthetic_curves() {
+    for m in [Model::Curve, Model::Atmosphere] {
+        let (eh, et) = worst_errors(&synthetic_cases(), &FlightConfig::new(m));
+        assert!(eh < 1e-7 && et < 1e-7, "{m:?}: h_S {eh:e}, t_S {et:e}");
+    }
+}
+
+#[test]
+fn drag_shape_matches_the_reference() {
+    // A transonic rise: the kinks of the linear table are not step boundaries (they move with
+    // m and K), so RK4 drops to second order on the steps that cross one and the default n
+    // gives ~1e-4, not 1e-7 (measured, curve: 1.7e-5 at n, 8e-8 at 8n; convergence is irregular
+    // because the kink positions move relative to the steps). Check both levels.
+    let shape =
+        DragShape::new(&[(0.0, 1.0), (0.6, 1.0), (0.9, 1.6), (1.1, 2.0), (2.0, 1.5)]).unwrap();
+    let fast = motor(
+        &[(0.0, 0.0), (0.02, 900.0), (0.8, 700.0), (0.9, 0.0)],
+        0.3,
+        0.6,
+        &[],
+    );
+    let cases = vec![(fast.clone(), 0.9, 1e-3, 0.0), (fast, 1.5, 4e-3, 0.0)];
+    for m in [Model::Curve, Model::Atmosphere] {
+        let config = FlightConfig {
+            drag_shape: Some(shape.clone()),
+            ..FlightConfig::new(m)
+        };
+        let a = model(&cases[0].0, &LaunchSite::default(), &config)
+            .apex(0.9, 1e-3)
+            .unwrap();
+        assert!(
+            a.max_mach > 1.0,
+            "the case must cross the table: {}",
+            a.max_mach
+        );
+        let (eh, et) = worst_errors(&cases, &config);
+        assert!(eh < 2e-4 && et < 2e-4, "{m:?}: h_S {eh:e}, t_S {et:e}");
+        let d = Steps::default();
+        let finer = FlightConfig {
+            steps: Steps {
+                per_segment: 8 * d.per_segment,
+                burn_min: 8 * d.burn_min,
+                coast: 8 * d.coast,
+            },
+            ..config
+        };
+        let (eh8, et8) = worst_errors(&cases, &finer);
+        assert!(
+            eh8 < 1e-6 && et8 < 1e-6,
+            "{m:?}: {eh:e} -> {eh8:e}, {et:e} -> {et8:e}"
+        );
+    }
+}
+
+#[test]
+fn statuses_no_liftoff_and_sinking_are_results_not_errors() {
+    let j = synthetic_j();
+    for m in [Model::Fm, Model::Curve, Model::Atmosphere] {
+        let fm = model(&j, &LaunchSite::default(), &FlightConfig::new(m));
+        // Peak 700 N < 100 kg * 9.8 N: never lifts off.
+        let a = fm.apex(100.0, 0.01).unwrap();
+        assert_eq!(a.status, FlightStatus::NoLiftoff);
+        assert_eq!((a.h_s, a.t_s, a.v_b), (0.0, 0.0, 0.0));
+    }
+    // A spike lifts it, then a long sustain below weight lets it fall back while burning.
+    let sink = motor(
+        &[
+            (0.0, 0.0),
+            (0.05, 100.0),
+            (0.1, 100.0),
+            (0.15, 1.0),
+            (5.0, 1.0),
+            (5.01, 0.0),
+        ],
+        0.01,
+        0.05,
+        &[],
+    );
+    for m in [Model::Curve, Model::Atmosphere] {
+        let fm = model(&sink, &LaunchSite::default(), &FlightConfig::new(m));
+        let a = fm.apex(1.0, 1e-3).unwrap();
+        assert_eq!(a.status, FlightStatus::SinksBeforeBurnout);
+        assert!(a.h_s > 0.0 && a.h_s.is_finite() && a.t_s > a.t_0);
+        let f = fm
+            .simulate(
+                &Rocket {
+                    liftoff_mass_kg: 1.0,
+                    drag: Drag::K(1e-3),
+                },
+                false,
+            )
+            .unwrap();
+        assert_eq!(f.ideal_delay_s, 0.0);
+        assert_eq!(f.nearest_delay_s, None);
+    }
+}
+
+#[test]
+fn liftoff_time_is_the_root_of_thrust_equals_weight() {
+    // F = 60 t on the first segment, m(t) = m - m_p I(t)/I_tot with I = 30 t^2:
+    // 60 t = g (m - c 30 t^2) is a quadratic; compare with its root.
+    let m = motor(
+        &[(0.0, 0.0), (1.0, 60.0), (2.0, 60.0), (2.5, 0.0)],
+        0.02,
+        0.05,
+        &[],
+    );
+    let (mass, g) = (2.0, 9.80665);
+    let c = 0.02 / m.curve.total_impulse_ns();
+    let (a, b, cc) = (g * c * 30.0, 60.0, -g * mass);
+    let t0 = -2.0 * cc / (b + (b * b - 4.0 * a * cc).sqrt());
+    let apex = model(&m, &LaunchSite::default(), &FlightConfig::new(Model::Curve))
+        .apex(mass, 1e-3)
+        .unwrap();
+    assert!((apex.t_0 - t0).abs() < 1e-14, "{} vs {t0}", apex.t_0);
+}
+
+#[test]
+fn invalid_inputs_are_typed_errors_naming_the_parameter() {
+    let j = synthetic_j();
+    let site = LaunchSite::default();
+    let fm = model(&j, &site, &FlightConfig::new(Model::Curve));
+    let name = |e: Error| match e {
+        Error::OutOfRange { name, .. } => name.to_owned(),
+        Error::LiftoffMassBelowMotor { .. } => "liftoff mass below motor".to_owned(),
+        Error::InvalidDragTable { index, .. } => format!("drag table {index}"),
+        Error::InvalidConfig { parameter, .. } => parameter.to_owned(),
+        other => format!("{other:?}"),
+    };
+    assert_eq!(name(fm.apex(-1.0, 0.0).unwrap_err()), "liftoff mass");
+    assert_eq!(name(fm.apex(f64::NAN, 0.0).unwrap_err()), "liftoff mass");
+    assert_eq!(
+        name(fm.apex(0.5, 0.0).unwrap_err()),
+        "liftoff mass below motor"
+    );
+    assert_eq!(name(fm.apex(1.0, -1e-3).unwrap_err()), "K");
+    assert_eq!(name(fm.apex(1.0, f64::INFINITY).unwrap_err()), "K");
+    let body = |d: f64, c_w: f64| Drag::Body { diameter_m: d, c_w };
+    assert_eq!(name(fm.k_site(&body(-0.1, 0.5)).unwrap_err()), "diameter");
+    assert_eq!(name(fm.k_site(&body(0.1, f64::NAN)).unwrap_err()), "c_w");
+    let steps = FlightConfig {
+        steps: Steps {
+            per_segment: 0,
+            ..Steps::default()
+        },
+        ..FlightConfig::new(Model::Curve)
+    };
+    assert_eq!(
+        name(FlightModel::new(&j, &site, &steps).unwrap_err()),
+        "steps per segment"
+    );
+    let unsorted = DragShape::new(&[(0.0, 1.0), (0.8, 1.2), (0.5, 1.1)]).unwrap_err();
+    assert_eq!(name(unsorted.clone()), "drag table 2");
+    assert!(unsorted.to_string().contains("sorted"));
+    let fm_inv = FlightConfig {
+        gravity: Gravity::new(GravityModel::InverseSquare, 9.80665).unwrap(),
+        ..FlightConfig::new(Model::Fm)
+    };
+    assert_eq!(
+        name(FlightModel::new(&j, &site, &fm_inv).unwrap_err()),
+        "gravity"
+    );
+    let msg = fm.apex(0.5, 0.0).unwrap_err().to_string();
+    assert!(msg.contains("0.5") && msg.contains("0.651"), "{msg}");
+}
+
+#[test]
+fn k_from_body_uses_the_site_density() {
+    let j = synthetic_j();
+    let area = std::f64::consts::PI * 0.05 * 0.05 / 4.0;
+    let drag = Drag::Body {
+        diameter_m: 0.05,
+        c_w: 0.6,
+    };
+    let sea = model(&j, &LaunchSite::default(), &FlightConfig::new(Model::Curve));
+    assert!(rel(sea.k_site(&drag).unwrap(), 1.225 * area * 0.6) < 1e-5);
+    let high = LaunchSite {
+        altitude_m: 1500.0,
+        temperature_offset_k: 0.0,
+    };
+    let rho_1500 = StandardAtmosphere::standard().density(1500.0);
+    let hi = model(&j, &high, &FlightConfig::new(Model::Curve));
+    assert!(rel(hi.k_site(&drag).unwrap(), rho_1500 * area * 0.6) < 1e-14);
+    let set = FlightConfig {
+        density_kg_m3: Some(1.0),
+        ..FlightConfig::new(Model::Curve)
+    };
+    assert!(rel(model(&j, &high, &set).k_site(&drag).unwrap(), area * 0.6) < 1e-14);
+}
+
+#[test]
+fn simulate_reports_delay_warnings_and_a_consistent_trajectory() {
+    let j = synthetic_j();
+    let fm = model(
+        &j,
+        &LaunchSite::default(),
+        &FlightConfig::new(Model::Atmosphere),
+    );
+    let rocket = Rocket {
+        liftoff_mass_kg: 3.0,
+        drag: Drag::Body {
+            diameter_m: 0.075,
+            c_w: 0.6,
+        },
+    };
+    let f = fm.simulate(&rocket, true).unwrap();
+    let a = f.apex;
+    assert_eq!(a.status, FlightStatus::Apex);
+    assert!(a.h_s > a.h_b && a.t_s > a.t_b);
+    assert!((f.ideal_delay_s - (a.t_s - a.t_b)).abs() < 1e-15);
+    let nearest = j.delays.nearest(f.ideal_delay_s).unwrap();
+    assert_eq!(f.nearest_delay_s, Some(nearest));
+    assert_eq!(f.delay_error_s, Some(nearest - f.ideal_delay_s));
+    // F_avg/(m g) = 349/(3 * 9.8) > 5: no thrust-to-weight warning; Mach below 0.8.
+    assert!(
+        rel(
+            a.thrust_to_weight,
+            j.curve.average_thrust_n() / (3.0 * 9.80665)
+        ) < 1e-14
+    );
+    assert!(a.max_mach < 0.8 && a.max_mach > 0.3, "{}", a.max_mach);
+    assert!(f.warnings.is_empty(), "{:?}", f.warnings);
+    let tr = &f.trajectory;
+    assert_eq!((tr[0].t_s, tr[0].h_m, tr[0].mass_kg), (0.0, 0.0, 3.0));
+    assert!(tr.windows(2).all(|w| w[1].t_s > w[0].t_s));
+    let last = tr[tr.len() - 1];
+    assert!((last.t_s - a.t_s).abs() < 1e-12 && rel(last.h_m, a.h_s) < 1e-12);
+    assert!(last.v_m_s.abs() < 1e-8 && rel(last.mass_kg, 3.0 - j.propellant_mass_kg) < 1e-14);
+    assert!(
+        rel(
+            last.a_m_s2,
+            -9.80665 * (6_356_766.0f64 / (6_356_766.0 + a.h_s)).powi(2)
+        ) < 1e-6
+    );
+    let vmax = tr.iter().map(|s| s.v_m_s).fold(0.0, f64::max);
+    assert_eq!(vmax, a.max_velocity_m_s);
+    // Without the trajectory the numbers are identical.
+    assert_eq!(fm.simulate(&rocket, false).unwrap().apex, a);
+
+    // A light rocket: thrust-to-weight fine but Mach above 0.8 with constant c_w; a heavy
+    // one: thrust-to-weight below 5.
+    let light = fm
+        .simulate(
+            &Rocket {
+                liftoff_mass_kg: 0.7,
+                drag: Drag::K(1e-4),
+            },
+            false,
+        )
+        .unwrap();
+    assert!(
+        matches!(light.warnings[..], [FlightWarning::HighMachConstantDrag { mach }] if mach > 0.8)
+    );
+    let heavy = fm
+        .simulate(
+            &Rocket {
+                liftoff_mass_kg: 9.0,
+                drag: Drag::K(1e-3),
+            },
+            false,
+        )
+        .unwrap();
+    assert!(
+        matches!(heavy.warnings[..], [FlightWarning::LowThrustToWeight { ratio }] if ratio < 5.0)
+    );
+    // The fm trajectory ends at its closed-form apex too.
+    let fm0 = model(&j, &LaunchSite::default(), &FlightConfig::new(Model::Fm));
+    let f = fm0.simulate(&rocket, true).unwrap();
+    let last = f.trajectory[f.trajectory.len() - 1];
+    assert!(rel(last.h_m, f.apex.h_s) < 1e-9 && last.v_m_s.abs() < 1e-9);
+}
+
+#[test]
+fn temperature_offset_changes_only_the_atmosphere_model() {
+    let j = synthetic_j();
+    let warm = LaunchSite {
+        altitude_m: 0.0,
+        temperature_offset_k: 20.0,
+    };
+    let std = LaunchSite::default();
+    let c1 = model(&j, &std, &FlightConfig::new(Model::Curve))
+        .apex(2.0, 5e-3)
+        .unwrap();
+    let c2 = model(&j, &warm, &FlightConfig::new(Model::Curve))
+        .apex(2.0, 5e-3)
+        .unwrap();
+    // Only the site's speed of sound (hence the Mach number) changes: a ~ sqrt(T).
+    assert_eq!(
+        Apex {
+            max_mach: 0.0,
+            ..c1
+        },
+        Apex {
+            max_mach: 0.0,
+            ..c2
+        }
+    );
+    assert!(rel(c1.max_mach / c2.max_mach, (308.15f64 / 288.15).sqrt()) < 1e-12);
+    // Same K at the site: warmer air thins out more slowly with height, so more drag aloft.
+    let a1 = model(&j, &std, &FlightConfig::new(Model::Atmosphere))
+        .apex(2.0, 5e-3)
+        .unwrap();
+    let a2 = model(&j, &warm, &FlightConfig::new(Model::Atmosphere))
+        .apex(2.0, 5e-3)
+        .unwrap();
+    assert!(a2.h_s < a1.h_s, "{} vs {}", a2.h_s, a1.h_s);
+}
+
+/// Random piecewise-linear curves: a start at 0, 2..12 points, thrust 5..200 N.
+fn arb_curve() -> impl Strategy<Value = Vec<(f64, f64)>> {
+    prop::collection::vec((0.02f64..0.6, 5.0f64..200.0), 2..12).prop_map(|pts| {
+        let mut t = 0.0;
+        let mut out = vec![(0.0, 0.0)];
+        for (dt, f) in pts {
+            t += dt;
+            out.push((t, f));
+        }
+        out.push((t + 0.05, 0.0));
+        out
+    })
+}
+
+/// The exact vacuum flight of a curve with no propellant mass: `v(t) = (I(t) - I(t_0))/m -
+/// g (t - t_0)` and `h` its integral (Simpson is exact on the cubic pieces), then the
+/// parabola of the coast.
+fn vacuum_apex(curve: &ThrustCurve, mass: f64, t0: f64, g: f64) -> (f64, f64) {
+    let i0 = curve.impulse_at(t0);
+    let v = |t: f64| (curve.impulse_at(t) - i0) / mass - g * (t - t0);
+    let mut knots: Vec<f64> = curve
+        .times_s()
+        .iter()
+        .copied()
+        .filter(|&t| t > t0)
+        .collect();
+    knots.insert(0, t0);
+    let h_b: f64 = knots
+        .windows(2)
+        .map(|w| (w[1] - w[0]) / 6.0 * (v(w[0]) + 4.0 * v(0.5 * (w[0] + w[1])) + v(w[1])))
+        .sum();
+    let v_b = v(curve.burn_time_s());
+    (curve.burn_time_s() + v_b / g, h_b + v_b * v_b / (2.0 * g))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn k_zero_equals_the_vacuum_solution(points in arb_curve(), ttw in 1.5f64..20.0) {
+        let m = motor(&points, 0.0, 0.01, &[]);
+        let g = 9.80665;
+        let mass = (m.curve.peak_thrust_n() / (ttw * g)).max(0.02);
+        let fm = model(&m, &LaunchSite::default(), &FlightConfig::new(Model::Curve));
+        let a = fm.apex(mass, 0.0).unwrap();
+        prop_assume!(a.status == FlightStatus::Apex);
+        let (t_s, h_s) = vacuum_apex(&m.curve, mass, a.t_0, g);
+        prop_assert!(rel(a.h_s, h_s) < 1e-10, "h_S {} vs {}", a.h_s, h_s);
+        prop_assert!(rel(a.t_s, t_s) < 1e-10, "t_S {} vs {}", a.t_s, t_s);
+        // The fm model at K = 0 is the vacuum closed form of its constant thrust.
+        let fm0 = model(&m, &LaunchSite::default(), &FlightConfig::new(Model::Fm));
+        let b = fm0.apex(mass, 0.0).unwrap();
+        if b.status == FlightStatus::Apex {
+            let b2 = m.curve.average_thrust_n() / mass - g;
+            let t_b = m.curve.burn_time_s();
+            let v_b = b2 * t_b;
+            prop_assert!(rel(b.h_s, 0.5 * b2 * t_b * t_b + v_b * v_b / (2.0 * g)) < 1e-13);
+        }
+    }
+
+    #[test]
+    fn apex_falls_as_k_grows_and_is_repeatable(
+        points in arb_curve(),
+        ttw in 3.0f64..20.0,
+        prop_frac in 0.0f64..0.5,
+        k1 in 0.0f64..0.01,
+        dk in 1e-5f64..0.01,
+        atm in any::<bool>(),
+    ) {
+        let curve = ThrustCurve::new(&points).unwrap();
+        let loaded = 0.1 * curve.total_impulse_ns() / 100.0 + 0.01;
+        let m = motor(&points, prop_frac * loaded, loaded, &[]);
+        let mass = (curve.average_thrust_n() / (ttw * 9.80665)).max(loaded * 1.1);
+        let config = FlightConfig::new(if atm { Model::Atmosphere } else { Model::Curve });
+        let fm = model(&m, &LaunchSite::default(), &config);
+        let a = fm.apex(mass, k1).unwrap();
+        let b = fm.apex(mass, k1 + dk).unwrap();
+        prop_assume!(a.status == FlightStatus::Apex && b.status == FlightStatus::Apex);
+        prop_assert!(b.h_s < a.h_s, "h_S {} !< {}", b.h_s, a.h_s);
+        prop_assert!(b.t_s < a.t_s, "t_S {} !< {}", b.t_s, a.t_s);
+        prop_assert!(a.h_s > a.h_b && a.t_s > a.t_b);
+        prop_assert_eq!(fm.apex(mass, k1).unwrap(), a);
+        prop_assert_eq!(model(&m, &LaunchSite::default(), &config).apex(mass, k1).unwrap(), a);
+    }
+}
