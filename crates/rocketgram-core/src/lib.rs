@@ -9,6 +9,10 @@
 //!
 //! - [`motor`]: thrust curves ([`ThrustCurve`]), impulse classes ([`ImpulseClass`]), delays
 //!   ([`Delays`]) and the motor itself ([`Motor`]);
+//! - [`axis`]: chart axes (linear or logarithmic) and their grids;
+//! - [`levels`]: round (1-2-5) target values for level lines;
+//! - [`contour`]: level lines of a surface traced from a grid and refined on the surface;
+//! - [`spline`]: parametric cubic splines through support points, as Bézier segments;
 //! - [`atmosphere`]: the U.S. Standard Atmosphere 1976 ([`StandardAtmosphere`]);
 //! - [`gravity`]: constant or inverse-square gravity ([`Gravity`]);
 //! - [`closed_form`]: the Fehskens–Malewicki closed form (`fm` model);
@@ -18,11 +22,15 @@
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
 pub mod atmosphere;
+pub mod axis;
 pub mod closed_form;
+pub mod contour;
 pub mod error;
 pub mod flight;
 pub mod gravity;
+pub mod levels;
 pub mod motor;
+pub mod spline;
 
 pub use atmosphere::{AtmosphereState, StandardAtmosphere};
 pub use error::{Error, Result};
