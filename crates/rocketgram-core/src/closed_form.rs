@@ -74,7 +74,7 @@ pub fn burn(
     burn_time_s: f64,
 ) -> Option<(f64, f64)> {
     let b2 = thrust_n / mass_kg - g_m_s2;
-    if !(b2 > 0.0) {
+    if b2.is_nan() || b2 <= 0.0 {
         return None;
     }
     let x = (k_kg_m / (2.0 * mass_kg)).sqrt() * b2.sqrt() * burn_time_s;
@@ -102,7 +102,7 @@ pub fn coast(v_b: f64, mass_kg: f64, k_kg_m: f64, g_m_s2: f64) -> (f64, f64) {
 #[must_use]
 pub fn coast_state(v_b: f64, mass_kg: f64, k_kg_m: f64, g_m_s2: f64, tau: f64) -> (f64, f64) {
     let a = (k_kg_m / (2.0 * mass_kg)).sqrt();
-    if !(a > 0.0) {
+    if a.is_nan() || a <= 0.0 {
         return (v_b - g_m_s2 * tau, tau * (v_b - 0.5 * g_m_s2 * tau));
     }
     let b = g_m_s2.sqrt();

@@ -145,7 +145,7 @@ impl DragShape {
     #[inline]
     pub fn factor_at(&self, mach: f64) -> f64 {
         let n = self.mach.len();
-        if !(mach > self.mach[0]) {
+        if mach.is_nan() || mach <= self.mach[0] {
             return self.factor[0];
         }
         if mach >= self.mach[n - 1] {
@@ -172,13 +172,15 @@ pub struct Steps {
 }
 
 impl Default for Steps {
-    /// Chosen by measurement against an adaptive reference over catalogue motors A–O
-    /// (`tests/it/reference.rs`): the worst relative error in `h_S` and `t_S` stays below 1e-7.
+    /// Chosen by measurement against the adaptive reference (`tests/it/reference.rs`) over
+    /// 120 rockets on 60 catalogue motors of classes A–O: worst relative error in `h_S` and
+    /// `t_S` 3.1e-8 (`curve`) and 4.0e-8 (`atmosphere`). Without `burn_min` no per-segment
+    /// count reaches 1e-7 (5 per segment: 4e-5), because some curves have long segments.
     fn default() -> Self {
         Self {
-            per_segment: 5,
+            per_segment: 3,
             burn_min: 100,
-            coast: 100,
+            coast: 80,
         }
     }
 }
@@ -625,7 +627,7 @@ struct Burnout {
 /// The first `tau` in `[0, len]` where `a tau^2 + b tau + c` crosses zero upwards (`c <= 0`).
 fn first_upward_root(a: f64, b: f64, c: f64, len: f64) -> Option<f64> {
     let disc = b * b - 4.0 * a * c;
-    if !(disc >= 0.0) {
+    if disc.is_nan() || disc < 0.0 {
         return None;
     }
     let q = -0.5 * (b + disc.sqrt().copysign(b));
@@ -1081,7 +1083,7 @@ impl FlightModel {
             let start = if idx == 0 { tau0 } else { 0.0 };
             let n = s.steps;
             let dt = (s.dt - start) / f64::from(n);
-            if !(dt > 0.0) {
+            if dt.is_nan() || dt <= 0.0 {
                 continue;
             }
             let (mut f_a, mut im_a) = mass_at(s, start);
@@ -1242,7 +1244,7 @@ impl FlightModel {
             let d = v / g;
             last = d;
             let mut next = t_end + d;
-            if !(next > t_b) {
+            if next.is_nan() || next <= t_b {
                 next = t_b + 0.5 * (t_end - t_b);
             }
             if d.abs() < APEX_TOL_S {
