@@ -6,8 +6,10 @@
 
 mod catalog;
 mod fetch;
+mod flight;
 mod fuzz;
 mod parsers;
+mod reference;
 
 use std::path::PathBuf;
 

@@ -12,16 +12,31 @@
 //! - [`axis`]: chart axes (linear or logarithmic) and their grids;
 //! - [`levels`]: round (1-2-5) target values for level lines;
 //! - [`contour`]: level lines of a surface traced from a grid and refined on the surface;
-//! - [`spline`]: parametric cubic splines through support points, as Bézier segments.
+//! - [`spline`]: parametric cubic splines through support points, as Bézier segments;
+//! - [`atmosphere`]: the U.S. Standard Atmosphere 1976 ([`StandardAtmosphere`]);
+//! - [`gravity`]: constant or inverse-square gravity ([`Gravity`]);
+//! - [`closed_form`]: the Fehskens–Malewicki closed form (`fm` model);
+//! - [`flight`]: one rocket on one motor — the prepared [`FlightModel`] with its hot
+//!   [`FlightModel::apex`] and the full [`FlightModel::simulate`].
 #![warn(missing_docs)]
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
+pub mod atmosphere;
 pub mod axis;
+pub mod closed_form;
 pub mod contour;
 pub mod error;
+pub mod flight;
+pub mod gravity;
 pub mod levels;
 pub mod motor;
 pub mod spline;
 
+pub use atmosphere::{AtmosphereState, StandardAtmosphere};
 pub use error::{Error, Result};
+pub use flight::{
+    Apex, Drag, DragShape, Flight, FlightConfig, FlightModel, FlightStatus, FlightWarning,
+    LaunchSite, Model, Rocket, Sample, Steps, simulate,
+};
+pub use gravity::{Gravity, GravityModel, STANDARD_GRAVITY};
 pub use motor::{Delays, ImpulseClass, MassCurve, Motor, ThrustCurve};
