@@ -29,6 +29,8 @@ pub struct Cli {
 pub enum Command {
     /// List, show and download motors
     Catalog(commands::catalog::CatalogArgs),
+    /// Apogee and time to apogee of one rocket on one motor
+    Flight(commands::flight::FlightArgs),
 }
 
 /// Runs a parsed command line, writing its output to `out`.
@@ -38,5 +40,6 @@ pub enum Command {
 pub fn run(cli: Cli, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Catalog(args) => commands::catalog::run(args, cli.catalog.as_deref(), out),
+        Command::Flight(args) => commands::flight::run(&args, cli.catalog.as_deref(), out),
     }
 }

@@ -731,6 +731,12 @@ impl FlightModel {
         })
     }
 
+    /// Gravity at the site level `g0`, m/s^2.
+    #[must_use]
+    pub fn g0_m_s2(&self) -> f64 {
+        self.gravity.g0_m_s2
+    }
+
     /// The model level.
     #[must_use]
     pub fn model(&self) -> Model {

@@ -12,6 +12,7 @@
 //! - [`axis`]: chart axes (linear or logarithmic) and their grids;
 //! - [`levels`]: round (1-2-5) target values for level lines;
 //! - [`contour`]: level lines of a surface traced from a grid and refined on the surface;
+//! - [`nomogram`]: surfaces, level lines, delay lines and best-mass curves of one motor;
 //! - [`spline`]: parametric cubic splines through support points, as Bézier segments;
 //! - [`atmosphere`]: the U.S. Standard Atmosphere 1976 ([`StandardAtmosphere`]);
 //! - [`gravity`]: constant or inverse-square gravity ([`Gravity`]);
@@ -30,6 +31,7 @@ pub mod flight;
 pub mod gravity;
 pub mod levels;
 pub mod motor;
+pub mod nomogram;
 pub mod spline;
 
 pub use atmosphere::{AtmosphereState, StandardAtmosphere};

@@ -143,7 +143,8 @@ pub fn surfaces(model: &FlightModel, mass: Axis, k: Axis) -> Result<Surfaces> {
             let flies = apex.status == FlightStatus::Apex;
             out.apogee_m.push(if flies { apex.h_s } else { 0.0 });
             out.apex_time_s.push(if flies { apex.t_s } else { 0.0 });
-            out.coast_time_s.push(if flies { apex.t_s - apex.t_b } else { 0.0 });
+            out.coast_time_s
+                .push(if flies { apex.t_s - apex.t_b } else { 0.0 });
             out.flags.push(flags_of(&apex));
         }
     }
@@ -209,7 +210,10 @@ impl LevelLine {
     /// Worst fidelity over the pieces (0 for a line without pieces).
     #[must_use]
     pub fn max_rel_deviation(&self) -> f64 {
-        self.pieces.iter().map(|p| p.max_rel_deviation).fold(0.0, f64::max)
+        self.pieces
+            .iter()
+            .map(|p| p.max_rel_deviation)
+            .fold(0.0, f64::max)
     }
 }
 
@@ -267,7 +271,10 @@ impl Chart<'_> {
     fn apex_at(&self, u: f64, v: f64) -> Option<Apex> {
         let m = self.mass.from_plot(u.clamp(0.0, 1.0));
         let k = self.k.from_plot(v.clamp(0.0, 1.0));
-        self.model.apex(m, k).ok().filter(|a| a.status == FlightStatus::Apex)
+        self.model
+            .apex(m, k)
+            .ok()
+            .filter(|a| a.status == FlightStatus::Apex)
     }
 
     fn line(
@@ -282,9 +289,19 @@ impl Chart<'_> {
             .grid(surfaces)
             .iter()
             .zip(&surfaces.flags)
-            .map(|(&v, &f)| if f & FLAG_NO_LIFTOFF == 0 { v } else { f64::NAN })
+            .map(|(&v, &f)| {
+                if f & FLAG_NO_LIFTOFF == 0 {
+                    v
+                } else {
+                    f64::NAN
+                }
+            })
             .collect();
-        let grid = GridValues { nx: self.mass.points, ny: self.k.points, values: &values };
+        let grid = GridValues {
+            nx: self.mass.points,
+            ny: self.k.points,
+            values: &values,
+        };
         let f = |u: f64, v: f64| self.apex_at(u, v).map(|a| quantity.of(&a));
         let pieces = trace_level(&f, &grid, target, trace)?
             .into_iter()
@@ -298,12 +315,22 @@ impl Chart<'_> {
                 }
             })
             .collect();
-        Ok(LevelLine { quantity, target, pieces })
+        Ok(LevelLine {
+            quantity,
+            target,
+            pieces,
+        })
     }
 
     /// Golden-section search for the mass maximising `quantity` at plot row `v` between two
     /// plot abscissae; returns `(mass, value)`.
-    fn best_mass_between(&self, quantity: Quantity, v: f64, lo: f64, hi: f64) -> Option<(f64, f64)> {
+    fn best_mass_between(
+        &self,
+        quantity: Quantity,
+        v: f64,
+        lo: f64,
+        hi: f64,
+    ) -> Option<(f64, f64)> {
         let value = |u: f64| self.apex_at(u, v).map(|a| quantity.of(&a));
         let inv_phi = (5f64.sqrt() - 1.0) / 2.0;
         let (mut a, mut b) = (lo, hi);
@@ -352,7 +379,11 @@ impl Chart<'_> {
                 Some((self.k.value(j), m, value))
             })
             .collect();
-        let mut out = BestMass { k_kg_m: Vec::new(), mass_kg: Vec::new(), value: Vec::new() };
+        let mut out = BestMass {
+            k_kg_m: Vec::new(),
+            mass_kg: Vec::new(),
+            value: Vec::new(),
+        };
         for (k, m, v) in found.into_iter().flatten() {
             out.k_kg_m.push(k);
             out.mass_kg.push(m);
@@ -364,7 +395,10 @@ impl Chart<'_> {
 
 /// Range of the finite values of a surface where the rocket flies.
 fn flying_range(values: &[f64], flags: &[u8]) -> Option<(f64, f64)> {
-    let flying = values.iter().zip(flags).filter(|(v, f)| *f & FLAG_NO_LIFTOFF == 0 && v.is_finite());
+    let flying = values
+        .iter()
+        .zip(flags)
+        .filter(|(v, f)| *f & FLAG_NO_LIFTOFF == 0 && v.is_finite());
     let (lo, hi) = flying.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (&v, _)| {
         (lo.min(v), hi.max(v))
     });
@@ -396,11 +430,20 @@ pub fn nomogram(motor: &Motor, model: &FlightModel, options: &NomogramOptions) -
             allowed: "finite and > 0 s",
         });
     }
-    let mass = Axis::new("liftoff mass", m_lo, m_hi, options.mass_points, Scale::Linear)?;
+    let mass = Axis::new(
+        "liftoff mass",
+        m_lo,
+        m_hi,
+        options.mass_points,
+        Scale::Linear,
+    )?;
     let k = Axis::new("K", k_lo, k_hi, options.k_points, options.k_scale)?;
     let surfaces = surfaces(model, mass, k)?;
     let chart = Chart { model, mass, k };
-    let trace = TraceOptions { support_points: options.support_points.max(2), ..TraceOptions::default() };
+    let trace = TraceOptions {
+        support_points: options.support_points.max(2),
+        ..TraceOptions::default()
+    };
 
     let apogee_targets = targets(
         flying_range(&surfaces.apogee_m, &surfaces.flags),
@@ -419,7 +462,11 @@ pub fn nomogram(motor: &Motor, model: &FlightModel, options: &NomogramOptions) -
         .iter()
         .map(|&t| (Quantity::Apogee, t))
         .chain(time_targets.iter().map(|&t| (Quantity::ApexTime, t)))
-        .chain(delays.iter().flat_map(|&d| [d, d - tol, d + tol].map(|t| (Quantity::CoastTime, t))))
+        .chain(
+            delays
+                .iter()
+                .flat_map(|&d| [d, d - tol, d + tol].map(|t| (Quantity::CoastTime, t))),
+        )
         .collect();
     let mut lines: Vec<LevelLine> = requests
         .par_iter()
@@ -428,7 +475,11 @@ pub fn nomogram(motor: &Motor, model: &FlightModel, options: &NomogramOptions) -
                 chart.line(&surfaces, q, t, &trace)
             } else {
                 // A coast time <= 0 is never reached: no line, not a wrong one.
-                Ok(LevelLine { quantity: q, target: t, pieces: Vec::new() })
+                Ok(LevelLine {
+                    quantity: q,
+                    target: t,
+                    pieces: Vec::new(),
+                })
             }
         })
         .collect::<Result<_>>()?;

@@ -154,7 +154,11 @@ fn model_name(m: Model) -> &'static str {
 /// # Errors
 /// Unknown motor, invalid values (naming the parameter and its allowed range), numerical
 /// failure.
-pub fn run(args: &FlightArgs, catalog_dir: Option<&Path>, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+pub fn run(
+    args: &FlightArgs,
+    catalog_dir: Option<&Path>,
+    out: &mut dyn Write,
+) -> anyhow::Result<ExitCode> {
     let motor = motor_of(args, catalog_dir)?;
     let model: Model = args.model.into();
     let mut config = FlightConfig::new(model);
@@ -172,13 +176,19 @@ pub fn run(args: &FlightArgs, catalog_dir: Option<&Path>, out: &mut dyn Write) -
     if let Some(n) = args.segment_steps {
         config.steps.per_segment = n;
     }
-    let site = LaunchSite { altitude_m: args.site_altitude, temperature_offset_k: args.temperature_offset };
+    let site = LaunchSite {
+        altitude_m: args.site_altitude,
+        temperature_offset_k: args.temperature_offset,
+    };
     let drag = match (args.k, args.diameter, args.cd) {
         (Some(k), _, _) => Drag::K(k),
         (None, Some(diameter_m), Some(c_w)) => Drag::Body { diameter_m, c_w },
         _ => anyhow::bail!("give the drag as --k, or as --diameter with --cd"),
     };
-    let rocket = Rocket { liftoff_mass_kg: args.mass, drag };
+    let rocket = Rocket {
+        liftoff_mass_kg: args.mass,
+        drag,
+    };
     let prepared = FlightModel::new(&motor, &site, &config)?;
     let flight = prepared.simulate(&rocket, args.trajectory)?;
     if args.json {
@@ -267,18 +277,42 @@ fn print_text(
         }
         FlightStatus::Apex => {}
     }
-    writeln!(out, "  liftoff       t_0 = {:8.3} s    thrust/weight {:.1}", a.t_0, a.thrust_to_weight)?;
-    writeln!(out, "  burnout       t_B = {:8.3} s    h_B = {:8.1} m    v_B = {:.1} m/s", a.t_b, a.h_b, a.v_b)?;
-    writeln!(out, "  apex          t_S = {:8.3} s    h_S = {:8.1} m", a.t_s, a.h_s)?;
-    writeln!(out, "  max velocity  {:.1} m/s (Mach {:.2})", a.max_velocity_m_s, a.max_mach)?;
+    writeln!(
+        out,
+        "  liftoff       t_0 = {:8.3} s    thrust/weight {:.1}",
+        a.t_0, a.thrust_to_weight
+    )?;
+    writeln!(
+        out,
+        "  burnout       t_B = {:8.3} s    h_B = {:8.1} m    v_B = {:.1} m/s",
+        a.t_b, a.h_b, a.v_b
+    )?;
+    writeln!(
+        out,
+        "  apex          t_S = {:8.3} s    h_S = {:8.1} m",
+        a.t_s, a.h_s
+    )?;
+    writeln!(
+        out,
+        "  max velocity  {:.1} m/s (Mach {:.2})",
+        a.max_velocity_m_s, a.max_mach
+    )?;
     let delay = match (flight.nearest_delay_s, flight.delay_error_s) {
-        (Some(d), Some(e)) if e.abs() < 0.05 => format!("nearest sold delay {d} s fires at the apex"),
-        (Some(d), Some(e)) if e > 0.0 => format!("nearest sold delay {d} s fires {e:.1} s after the apex"),
+        (Some(d), Some(e)) if e.abs() < 0.05 => {
+            format!("nearest sold delay {d} s fires at the apex")
+        }
+        (Some(d), Some(e)) if e > 0.0 => {
+            format!("nearest sold delay {d} s fires {e:.1} s after the apex")
+        }
         (Some(d), Some(e)) => format!("nearest sold delay {d} s fires {:.1} s before the apex", -e),
         _ if motor.delays.plugged => "the motor is sold plugged only (no delays)".to_owned(),
         _ => "no delays known for this motor".to_owned(),
     };
-    writeln!(out, "  ideal delay   t_S - t_B = {:.1} s; {delay}", flight.ideal_delay_s)?;
+    writeln!(
+        out,
+        "  ideal delay   t_S - t_B = {:.1} s; {delay}",
+        flight.ideal_delay_s
+    )?;
     for w in &flight.warnings {
         match w {
             FlightWarning::LowThrustToWeight { ratio } => writeln!(
@@ -293,7 +327,11 @@ fn print_text(
     }
     if !flight.trajectory.is_empty() {
         writeln!(out)?;
-        writeln!(out, "{:>9} {:>10} {:>9} {:>9} {:>8} {:>6}", "t s", "h m", "v m/s", "a m/s2", "m kg", "Mach")?;
+        writeln!(
+            out,
+            "{:>9} {:>10} {:>9} {:>9} {:>8} {:>6}",
+            "t s", "h m", "v m/s", "a m/s2", "m kg", "Mach"
+        )?;
         for s in &flight.trajectory {
             writeln!(
                 out,
