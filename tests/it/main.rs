@@ -7,6 +7,7 @@
 mod catalog;
 mod fetch;
 mod flight;
+mod nomogram;
 mod fuzz;
 mod parsers;
 mod reference;
