@@ -5,10 +5,11 @@
 //! repository.
 
 mod catalog;
+mod cli_flight;
 mod fetch;
 mod flight;
-mod nomogram;
 mod fuzz;
+mod nomogram;
 mod parsers;
 mod reference;
 

@@ -1,16 +1,17 @@
-//! Nomograms on real catalogue motors: fidelity of every level line against the true surface,
-//! determinism across thread counts, delay lines and best-mass curves.
+//! Nomograms on real catalogue motors, checked against the true surface (the flight engine at
+//! each point): every support point on its level, every spline within 1e-3 of it at the segment
+//! midpoints, best masses at a true maximum, delay lines at their coast time, deterministic
+//! results whatever the thread count.
 #![allow(clippy::unwrap_used)]
 
-use rocketgram_core::nomogram::{Nomogram, NomogramOptions, Quantity, nomogram};
-use rocketgram_core::{FlightConfig, FlightModel, LaunchSite, Motor};
-use rocketgram_io::catalog::Catalog;
+use rocketgram_core::nomogram::{
+    FLAG_LOW_THRUST_TO_WEIGHT, FLAG_NO_LIFTOFF, LevelLine, Nomogram, NomogramOptions, Quantity,
+    nomogram,
+};
+use rocketgram_core::{FlightConfig, FlightModel, FlightStatus, ImpulseClass, LaunchSite, Motor};
+use rocketgram_io::catalog::{Catalog, Filter};
 
 use crate::shared_catalog;
-
-fn motor(cat: &Catalog, name: &str) -> Motor {
-    cat.find(name).unwrap().to_motor()
-}
 
 fn model(m: &Motor) -> FlightModel {
     FlightModel::new(m, &LaunchSite::default(), &FlightConfig::default()).unwrap()
@@ -18,6 +19,11 @@ fn model(m: &Motor) -> FlightModel {
 
 fn quantity_at(model: &FlightModel, q: Quantity, mass: f64, k: f64) -> f64 {
     let a = model.apex(mass, k).unwrap();
+    assert_eq!(
+        a.status,
+        FlightStatus::Apex,
+        "a level line passes where the rocket flies"
+    );
     match q {
         Quantity::Apogee => a.h_s,
         Quantity::ApexTime => a.t_s,
@@ -25,30 +31,176 @@ fn quantity_at(model: &FlightModel, q: Quantity, mass: f64, k: f64) -> f64 {
     }
 }
 
-#[test]
-fn j350w_nomogram_lines_sit_on_the_true_surface() {
-    let cat = Catalog::open(&shared_catalog()).unwrap();
-    let m = motor(&cat, "J350W");
-    let fm = model(&m);
-    let t = std::time::Instant::now();
-    let n: Nomogram = nomogram(&m, &fm, &NomogramOptions::default()).unwrap();
-    eprintln!("J350W nomogram: {:?}", t.elapsed());
-    assert!((8..=15).contains(&n.apogee_lines.len()), "{}", n.apogee_lines.len());
-    assert!((6..=15).contains(&n.apex_time_lines.len()));
-    assert_eq!(n.delay_lines.len(), m.delays.seconds.len());
-    for line in n.apogee_lines.iter().chain(&n.apex_time_lines) {
-        assert!(!line.pieces.is_empty(), "round target {} inside the range has a line", line.target);
-        for piece in &line.pieces {
-            assert!(piece.support.len() >= 40);
-            assert!(piece.max_rel_deviation < 1e-3, "{:?} {} {}", line.quantity, line.target, piece.max_rel_deviation);
-            for &[mass, k] in &piece.support {
-                let v = quantity_at(&fm, line.quantity, mass, k);
-                assert!(((v - line.target) / line.target).abs() <= 1e-9 * 1.01, "{v} vs {}", line.target);
-            }
+/// Every support point lies on the level to 1e-9 and every spline stays within 1e-3.
+fn check_line(fm: &FlightModel, line: &LevelLine, what: &str) {
+    for piece in &line.pieces {
+        assert!(piece.support.len() >= 2);
+        assert_eq!(piece.control.len(), piece.support.len() - 1);
+        assert!(
+            piece.max_rel_deviation < 1e-3,
+            "{what}: {:?} = {}: spline deviates {}",
+            line.quantity,
+            line.target,
+            piece.max_rel_deviation
+        );
+        for &[mass, k] in &piece.support {
+            let v = quantity_at(fm, line.quantity, mass, k);
+            let rel = ((v - line.target) / line.target).abs();
+            assert!(
+                rel <= 1.01e-9,
+                "{what}: support point off its level by {rel}"
+            );
+        }
+        // The Bézier segments join the support points in order.
+        for (seg, w) in piece.control.iter().zip(piece.support.windows(2)) {
+            assert_eq!(seg[0], w[0]);
+            assert_eq!(seg[3], w[1]);
         }
     }
-    eprintln!("apogee targets {:?}", n.apogee_lines.iter().map(|l| l.target).collect::<Vec<_>>());
-    eprintln!("time targets {:?}", n.apex_time_lines.iter().map(|l| l.target).collect::<Vec<_>>());
-    eprintln!("delays {:?}", n.delay_lines.iter().map(|l| (l.delay_s, l.center.pieces.len())).collect::<Vec<_>>());
-    eprintln!("best mass apogee {} points", n.best_mass_apogee.k_kg_m.len());
+}
+
+/// One motor of every class A..O (the first in catalogue order).
+fn motors_spanning_classes(cat: &Catalog) -> Vec<Motor> {
+    "ABCDEFGHIJKLMNO"
+        .chars()
+        .filter_map(|c| {
+            let class: ImpulseClass = c.to_string().parse().unwrap();
+            let filter = Filter {
+                class: Some(class),
+                ..Filter::default()
+            };
+            cat.select(&filter).first().map(|m| m.to_motor())
+        })
+        .collect()
+}
+
+#[test]
+fn every_line_of_motors_a_to_o_sits_on_the_true_surface() {
+    let cat = Catalog::open(&shared_catalog()).unwrap();
+    let motors = motors_spanning_classes(&cat);
+    assert!(motors.len() >= 12, "{} classes found", motors.len());
+    let (mut lines, mut worst) = (0, 0.0f64);
+    for m in &motors {
+        let fm = model(m);
+        let n = nomogram(m, &fm, &NomogramOptions::default()).unwrap();
+        let what = format!("{} ({})", m.designation, m.manufacturer);
+        assert!(
+            n.apogee_lines.len() >= 6,
+            "{what}: {} apogee lines",
+            n.apogee_lines.len()
+        );
+        assert!(
+            n.apex_time_lines.len() >= 6,
+            "{what}: {} time lines",
+            n.apex_time_lines.len()
+        );
+        for line in n.apogee_lines.iter().chain(&n.apex_time_lines) {
+            // Round targets lie inside the surface's range, so each one has a line.
+            assert!(
+                !line.pieces.is_empty(),
+                "{what}: no line at {}",
+                line.target
+            );
+            assert!(line.pieces.iter().all(|p| p.support.len() >= 40));
+            check_line(&fm, line, &what);
+            lines += 1;
+            worst = worst.max(line.max_rel_deviation());
+        }
+        for d in &n.delay_lines {
+            for line in [&d.center, &d.early_edge, &d.late_edge] {
+                check_line(&fm, line, &what);
+            }
+            assert!((d.early_edge.target - (d.delay_s - d.tolerance_s)).abs() < 1e-12);
+        }
+    }
+    eprintln!(
+        "{} motors, {lines} apogee/time lines, worst spline deviation {worst:.2e}",
+        motors.len()
+    );
+}
+
+#[test]
+fn j350w_surfaces_best_masses_and_delays() {
+    let cat = Catalog::open(&shared_catalog()).unwrap();
+    let m = cat.find("J350W").unwrap().to_motor();
+    let fm = model(&m);
+    let opts = NomogramOptions {
+        extra_apogee_m: vec![3000.0, 1e6],
+        ..NomogramOptions::default()
+    };
+    let n: Nomogram = nomogram(&m, &fm, &opts).unwrap();
+    let s = &n.surfaces;
+    let (nx, ny) = (s.mass.points, s.k.points);
+    assert_eq!((nx, ny), (64, 64));
+
+    // physics.md §5: for fixed mass, h_S and t_S fall as K grows.
+    for i in 0..nx {
+        for j in 1..ny {
+            assert!(s.apogee_m[j * nx + i] < s.apogee_m[(j - 1) * nx + i]);
+            assert!(s.apex_time_s[j * nx + i] < s.apex_time_s[(j - 1) * nx + i]);
+        }
+    }
+    // Flags: thrust-to-weight F_avg / (m g0) below 5, computed here independently.
+    let f_avg = m.curve.average_thrust_n();
+    for i in 0..nx {
+        let low = f_avg / (s.mass.value(i) * 9.806_65) < 5.0;
+        assert_eq!(
+            s.flags[i] & FLAG_LOW_THRUST_TO_WEIGHT != 0,
+            low,
+            "mass {}",
+            s.mass.value(i)
+        );
+        assert_eq!(s.flags[i] & FLAG_NO_LIFTOFF, 0);
+    }
+
+    // The waiver ceiling asked for is drawn; a target out of reach gives no line.
+    let ceiling = n.apogee_lines.iter().find(|l| l.target == 3000.0).unwrap();
+    assert!(!ceiling.pieces.is_empty());
+    let unreachable = n.apogee_lines.iter().find(|l| l.target == 1e6).unwrap();
+    assert!(unreachable.pieces.is_empty());
+
+    // Best mass: a true maximum of h_S along the mass at that K.
+    let best = &n.best_mass_apogee;
+    assert!(!best.k_kg_m.is_empty());
+    for ((&k, &mass), &h) in best.k_kg_m.iter().zip(&best.mass_kg).zip(&best.value) {
+        let h_here = quantity_at(&fm, Quantity::Apogee, mass, k);
+        assert!((h_here - h).abs() <= 1e-9 * h);
+        for dm in [-0.01, 0.01] {
+            let other = quantity_at(&fm, Quantity::Apogee, mass * (1.0 + dm), k);
+            assert!(
+                other <= h_here,
+                "K {k}: h({}) = {other} > h({mass}) = {h_here}",
+                mass * (1.0 + dm)
+            );
+        }
+    }
+
+    // One delay line per delay the motor is sold with (J350W: 4, 6, 8, 10, 12, 14 s).
+    let delays: Vec<f64> = n.delay_lines.iter().map(|d| d.delay_s).collect();
+    assert_eq!(delays, m.delays.seconds);
+    assert!(n.delay_lines.iter().any(|d| !d.center.pieces.is_empty()));
+}
+
+#[test]
+fn results_are_bit_identical_with_one_and_two_threads() {
+    let cat = Catalog::open(&shared_catalog()).unwrap();
+    let m = cat.find("H128W").unwrap().to_motor();
+    let fm = model(&m);
+    let opts = NomogramOptions {
+        mass_points: 32,
+        k_points: 32,
+        ..NomogramOptions::default()
+    };
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| nomogram(&m, &fm, &opts).unwrap())
+    };
+    let one = run(1);
+    let two = run(2);
+    // PartialEq on f64 is exact: every value, line and control point is the same.
+    assert!(one == two, "results differ between 1 and 2 threads");
+    assert!(!one.apogee_lines.is_empty());
 }
