@@ -127,11 +127,17 @@ pub fn bezier_spline(points: &[Point]) -> Result<Vec<Bezier>> {
         params.push(s);
     }
     let values = OMatrix::<f64, Dyn, U2>::from_fn(points.len(), |r, c| points[r][c]);
-    let slopes = knot_slopes(&params, &values)?;
-    Ok((0..points.len() - 1)
+    hermite_to_bezier(&params, &values)
+}
+
+/// Bézier segments of the C² spline through `values` (n x 2) at parameters `params`.
+fn hermite_to_bezier(params: &[f64], values: &OMatrix<f64, Dyn, U2>) -> Result<Vec<Bezier>> {
+    let slopes = knot_slopes(params, values)?;
+    let point = |i: usize| [values[(i, 0)], values[(i, 1)]];
+    Ok((0..params.len() - 1)
         .map(|i| {
             let h3 = (params[i + 1] - params[i]) / 3.0;
-            let (p0, p3) = (points[i], points[i + 1]);
+            let (p0, p3) = (point(i), point(i + 1));
             Bezier {
                 points: [
                     p0,
@@ -156,25 +162,7 @@ fn spline_1d(params: &[f64], values: &[f64]) -> Vec<Bezier> {
             values.len(),
             |r, c| if c == 0 { params[r] } else { values[r] },
         );
-    let slopes = knot_slopes(params, &v).unwrap();
-    (0..params.len() - 1)
-        .map(|i| {
-            let h3 = (params[i + 1] - params[i]) / 3.0;
-            let p0 = [params[i], values[i]];
-            let p3 = [params[i + 1], values[i + 1]];
-            Bezier {
-                points: [
-                    p0,
-                    [p0[0] + h3 * slopes[(i, 0)], p0[1] + h3 * slopes[(i, 1)]],
-                    [
-                        p3[0] - h3 * slopes[(i + 1, 0)],
-                        p3[1] - h3 * slopes[(i + 1, 1)],
-                    ],
-                    p3,
-                ],
-            }
-        })
-        .collect()
+    hermite_to_bezier(params, &v).unwrap()
 }
 
 #[cfg(test)]
