@@ -1,0 +1,358 @@
+//! The Python exception hierarchy of rocketgram and the ONE place where Rust errors become
+//! Python exceptions.
+//!
+//! ```text
+//! RocketgramError(Exception)                      base of everything rocketgram raises
+//! ├── InvalidValueError(RocketgramError, ValueError)   a parameter out of range, a bad option
+//! ├── FileAccessError(RocketgramError, OSError)        a file or folder cannot be read/written
+//! │   └── MissingFileError(FileAccessError, FileNotFoundError)   it does not exist
+//! ├── CatalogError(RocketgramError)                    a malformed motor/metadata file (.path, .line)
+//! ├── MotorLookupError(RocketgramError, LookupError)   no motor, or several, match a name
+//! ├── IntegrationError(RocketgramError)                numerical failure (divergence, no apex)
+//! └── DownloadError(RocketgramError)                   the ThrustCurve.org download failed (.url)
+//! ```
+//!
+//! The classes are made with Python's `type()` (PyO3's `create_exception!` takes one base only,
+//! and the value and file errors must also be the matching built-in exceptions). The conversion
+//! [`From<PyRocketgramError> for PyErr`] matches every variant of the core and io errors with no
+//! catch-all arm, so a new Rust variant does not compile until someone chooses its Python class.
+
+use pyo3::exceptions::{PyException, PyFileNotFoundError, PyLookupError, PyOSError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyTuple, PyType};
+
+/// `errno` of "no such file or directory", for a missing file without an OS error code.
+const ENOENT: i32 = 2;
+
+/// The rocketgram exception classes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Class {
+    /// `RocketgramError`.
+    Base,
+    /// `InvalidValueError`.
+    InvalidValue,
+    /// `FileAccessError`.
+    FileAccess,
+    /// `MissingFileError`.
+    MissingFile,
+    /// `CatalogError`.
+    Catalog,
+    /// `MotorLookupError`.
+    MotorLookup,
+    /// `IntegrationError`.
+    Integration,
+    /// `DownloadError`.
+    Download,
+}
+
+/// Every class, in the order they are added to the module.
+pub const ALL_CLASSES: [Class; 8] = [
+    Class::Base,
+    Class::InvalidValue,
+    Class::FileAccess,
+    Class::MissingFile,
+    Class::Catalog,
+    Class::MotorLookup,
+    Class::Integration,
+    Class::Download,
+];
+
+static TYPES: [PyOnceLock<Py<PyType>>; 8] = [
+    PyOnceLock::new(),
+    PyOnceLock::new(),
+    PyOnceLock::new(),
+    PyOnceLock::new(),
+    PyOnceLock::new(),
+    PyOnceLock::new(),
+    PyOnceLock::new(),
+    PyOnceLock::new(),
+];
+
+impl Class {
+    /// The class name in `rocketgram.exceptions`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Base => "RocketgramError",
+            Self::InvalidValue => "InvalidValueError",
+            Self::FileAccess => "FileAccessError",
+            Self::MissingFile => "MissingFileError",
+            Self::Catalog => "CatalogError",
+            Self::MotorLookup => "MotorLookupError",
+            Self::Integration => "IntegrationError",
+            Self::Download => "DownloadError",
+        }
+    }
+
+    fn index(self) -> usize {
+        match self {
+            Self::Base => 0,
+            Self::InvalidValue => 1,
+            Self::FileAccess => 2,
+            Self::MissingFile => 3,
+            Self::Catalog => 4,
+            Self::MotorLookup => 5,
+            Self::Integration => 6,
+            Self::Download => 7,
+        }
+    }
+
+    fn doc(self) -> &'static str {
+        match self {
+            Self::Base => "Base class of every error rocketgram raises.",
+            Self::InvalidValue => {
+                "A parameter is out of its allowed range or an option is unknown; the message \
+                 names the parameter, the value and what is allowed. `parameter` holds the name \
+                 when known."
+            }
+            Self::FileAccess => "A file or folder cannot be read or written (an OSError).",
+            Self::MissingFile => "A file or folder does not exist (a FileNotFoundError).",
+            Self::Catalog => {
+                "A motor data file or catalogue metadata file is malformed, or a folder holds no \
+                 motor files. `path` is the file, `line` the 1-based line (None if unknown)."
+            }
+            Self::MotorLookup => {
+                "No motor of the catalogue, or more than one, matches the name given; the \
+                 message lists the candidates."
+            }
+            Self::Integration => {
+                "The numerical integration failed (diverged, or the apex search did not \
+                 converge), or a level line could not be fitted."
+            }
+            Self::Download => {
+                "A download from the ThrustCurve.org API failed; `url` is the request."
+            }
+        }
+    }
+
+    /// Attributes with a `None` default on the class.
+    fn attributes(self) -> &'static [&'static str] {
+        match self {
+            Self::InvalidValue => &["parameter"],
+            Self::Catalog => &["path", "line"],
+            Self::Download => &["url"],
+            Self::Base
+            | Self::FileAccess
+            | Self::MissingFile
+            | Self::MotorLookup
+            | Self::Integration => &[],
+        }
+    }
+
+    fn bases(self, py: Python<'_>) -> PyResult<Bound<'_, PyTuple>> {
+        let base = |c: Class| c.type_object(py);
+        let bases: Vec<Bound<'_, PyType>> = match self {
+            Self::Base => vec![py.get_type::<PyException>()],
+            Self::InvalidValue => vec![base(Self::Base)?, py.get_type::<PyValueError>()],
+            Self::FileAccess => vec![base(Self::Base)?, py.get_type::<PyOSError>()],
+            Self::MissingFile => vec![
+                base(Self::FileAccess)?,
+                py.get_type::<PyFileNotFoundError>(),
+            ],
+            Self::MotorLookup => vec![base(Self::Base)?, py.get_type::<PyLookupError>()],
+            Self::Catalog | Self::Integration | Self::Download => vec![base(Self::Base)?],
+        };
+        PyTuple::new(py, bases)
+    }
+
+    /// The Python class, created on first use.
+    pub fn type_object(self, py: Python<'_>) -> PyResult<Bound<'_, PyType>> {
+        let ty = TYPES[self.index()].get_or_try_init(py, || -> PyResult<Py<PyType>> {
+            let namespace = PyDict::new(py);
+            namespace.set_item("__module__", "rocketgram.exceptions")?;
+            namespace.set_item("__doc__", self.doc())?;
+            for attr in self.attributes() {
+                namespace.set_item(*attr, py.None())?;
+            }
+            let made = py
+                .get_type::<PyType>()
+                .call1((self.name(), self.bases(py)?, namespace))?;
+            Ok(made.cast_into::<PyType>()?.unbind())
+        })?;
+        Ok(ty.bind(py).clone())
+    }
+}
+
+/// Everything the bindings can fail with.
+#[derive(Debug)]
+pub enum PyRocketgramError {
+    /// From the numerical core.
+    Core(rocketgram_core::Error),
+    /// From the file formats, the catalogue or the download.
+    Io(rocketgram_io::Error),
+    /// An argument the bindings themselves check (e.g. an unknown model name).
+    Value {
+        /// The parameter as the Python caller named it.
+        parameter: &'static str,
+        /// The full message.
+        message: String,
+    },
+    /// A broken invariant of the bindings (never expected).
+    Internal(String),
+}
+
+impl From<rocketgram_core::Error> for PyRocketgramError {
+    fn from(e: rocketgram_core::Error) -> Self {
+        Self::Core(e)
+    }
+}
+
+impl From<rocketgram_io::Error> for PyRocketgramError {
+    fn from(e: rocketgram_io::Error) -> Self {
+        Self::Io(e)
+    }
+}
+
+/// How the exception is constructed.
+enum Args {
+    /// `Class(message)`.
+    Message(String),
+    /// `Class(errno, strerror, filename)`, the `OSError` convention.
+    Os(i32, String, String),
+}
+
+/// Class, constructor arguments and attributes of a core error.
+fn core_parts(e: &rocketgram_core::Error) -> (Class, Option<&'static str>) {
+    use rocketgram_core::Error as E;
+    match e {
+        E::OutOfRange { name, .. } => (Class::InvalidValue, Some(*name)),
+        E::LiftoffMassBelowMotor { .. } => (Class::InvalidValue, Some("mass")),
+        E::InvalidConfig { parameter, .. } => (Class::InvalidValue, Some(*parameter)),
+        E::InvalidDragTable { .. } => (Class::InvalidValue, Some("drag table")),
+        E::InvalidCurve { .. } => (Class::InvalidValue, None),
+        E::InvalidSpline { .. } | E::ApexNotConverged { .. } | E::Diverged { .. } => {
+            (Class::Integration, None)
+        }
+    }
+}
+
+impl PyRocketgramError {
+    fn to_pyerr(&self, py: Python<'_>) -> PyResult<PyErr> {
+        use rocketgram_io::{Error as IoE, Location};
+        let message = match self {
+            Self::Value { message, .. } => message.clone(),
+            Self::Core(e) => e.to_string(),
+            Self::Io(e) => e.to_string(),
+            Self::Internal(m) => format!("internal error of the bindings (please report): {m}"),
+        };
+        let mut attrs: Vec<(&'static str, Py<PyAny>)> = Vec::new();
+        let (class, args) = match self {
+            Self::Value { parameter, .. } => {
+                attrs.push((
+                    "parameter",
+                    parameter.into_pyobject(py)?.into_any().unbind(),
+                ));
+                (Class::InvalidValue, Args::Message(message))
+            }
+            Self::Internal(_) => (Class::Base, Args::Message(message)),
+            Self::Core(e) => {
+                let (class, parameter) = core_parts(e);
+                if let Some(p) = parameter {
+                    attrs.push(("parameter", p.into_pyobject(py)?.into_any().unbind()));
+                }
+                (class, Args::Message(message))
+            }
+            Self::Io(e) => match e {
+                IoE::Parse { path, location, .. } => {
+                    let line = match location {
+                        Location::File => None,
+                        Location::Line(line) | Location::Element { line, .. } => Some(*line),
+                    };
+                    attrs.push((
+                        "path",
+                        path.display()
+                            .to_string()
+                            .into_pyobject(py)?
+                            .into_any()
+                            .unbind(),
+                    ));
+                    attrs.push(("line", line.into_pyobject(py)?.into_any().unbind()));
+                    (Class::Catalog, Args::Message(message))
+                }
+                IoE::Json { path, source } => {
+                    attrs.push((
+                        "path",
+                        path.display()
+                            .to_string()
+                            .into_pyobject(py)?
+                            .into_any()
+                            .unbind(),
+                    ));
+                    attrs.push(("line", source.line().into_pyobject(py)?.into_any().unbind()));
+                    (Class::Catalog, Args::Message(message))
+                }
+                IoE::Io { path, source } => {
+                    let class = if source.kind() == std::io::ErrorKind::NotFound {
+                        Class::MissingFile
+                    } else {
+                        Class::FileAccess
+                    };
+                    let errno = source.raw_os_error().unwrap_or(ENOENT);
+                    (
+                        class,
+                        Args::Os(errno, source.to_string(), path.display().to_string()),
+                    )
+                }
+                IoE::NoCatalog { searched } => {
+                    attrs.push(("path", searched.into_pyobject(py)?.into_any().unbind()));
+                    (Class::Catalog, Args::Message(message))
+                }
+                IoE::MotorLookup(_) => (Class::MotorLookup, Args::Message(message)),
+                IoE::Http { url, .. } => {
+                    attrs.push(("url", url.into_pyobject(py)?.into_any().unbind()));
+                    (Class::Download, Args::Message(message))
+                }
+                IoE::UnknownManufacturer { .. } => {
+                    attrs.push((
+                        "parameter",
+                        "manufacturer".into_pyobject(py)?.into_any().unbind(),
+                    ));
+                    (Class::InvalidValue, Args::Message(message))
+                }
+                IoE::Core(core) => {
+                    let (class, parameter) = core_parts(core);
+                    if let Some(p) = parameter {
+                        attrs.push(("parameter", p.into_pyobject(py)?.into_any().unbind()));
+                    }
+                    (class, Args::Message(message))
+                }
+            },
+        };
+        let ty = class.type_object(py)?;
+        let instance = match args {
+            Args::Message(m) => ty.call1((m,))?,
+            Args::Os(errno, strerror, filename) => ty.call1((errno, strerror, filename))?,
+        };
+        for (name, value) in attrs {
+            instance.setattr(name, value)?;
+        }
+        Ok(PyErr::from_value(instance))
+    }
+}
+
+impl From<PyRocketgramError> for PyErr {
+    fn from(e: PyRocketgramError) -> Self {
+        Python::attach(|py| match e.to_pyerr(py) {
+            Ok(err) | Err(err) => err,
+        })
+    }
+}
+
+/// Adds every exception class to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    for class in ALL_CLASSES {
+        m.add(class.name(), class.type_object(m.py())?)?;
+    }
+    Ok(())
+}
+
+/// `Result` of the bindings.
+pub type Result<T> = std::result::Result<T, PyRocketgramError>;
+
+/// A binding-level invalid argument.
+pub fn invalid(parameter: &'static str, message: impl Into<String>) -> PyRocketgramError {
+    PyRocketgramError::Value {
+        parameter,
+        message: message.into(),
+    }
+}

@@ -1,0 +1,323 @@
+//! `flight()`: apogee and time to apogee of one rocket, as `FlightResult`.
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use rocketgram_core::{Drag, FlightModel, FlightStatus, FlightWarning, Rocket, Sample};
+
+use crate::arrays::vector;
+use crate::config::{Setup, model_name};
+use crate::error::{PyRocketgramError, invalid};
+use crate::motor::PyMotor;
+
+/// The sampled trajectory of a flight: one value per integration node, shape ``(n,)`` each.
+#[pyclass(module = "rocketgram._core", name = "Trajectory", frozen)]
+pub struct PyTrajectory {
+    samples: Vec<Sample>,
+}
+
+impl PyTrajectory {
+    fn column<'py>(
+        &self,
+        py: Python<'py>,
+        f: impl Fn(&Sample) -> f64,
+    ) -> Bound<'py, PyArray1<f64>> {
+        let v: Vec<f64> = self.samples.iter().map(f).collect();
+        vector(py, &v)
+    }
+}
+
+#[pymethods]
+impl PyTrajectory {
+    /// Time from ignition, s.
+    #[getter]
+    fn t_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.t_s)
+    }
+    /// Height above the site, m.
+    #[getter]
+    fn h_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.h_m)
+    }
+    /// Velocity, m/s.
+    #[getter]
+    fn v_m_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.v_m_s)
+    }
+    /// Acceleration, m/s².
+    #[getter]
+    fn a_m_s2<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.a_m_s2)
+    }
+    /// Mass, kg.
+    #[getter]
+    fn mass_kg<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.mass_kg)
+    }
+    /// Mach number.
+    #[getter]
+    fn mach<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.column(py, |s| s.mach)
+    }
+    fn __len__(&self) -> usize {
+        self.samples.len()
+    }
+}
+
+/// The result of :func:`rocketgram.flight`: the same numbers as ``rocketgram flight --json``.
+#[pyclass(module = "rocketgram._core", name = "FlightResult", frozen, get_all)]
+pub struct PyFlightResult {
+    /// The motor's designation.
+    designation: String,
+    /// ``"fm"``, ``"curve"`` or ``"atmosphere"``.
+    model: &'static str,
+    /// ``"apex"``, ``"no_liftoff"`` (thrust never exceeds the weight) or
+    /// ``"sinks_before_burnout"``.
+    status: &'static str,
+    /// Liftoff mass, kg.
+    liftoff_mass_kg: f64,
+    /// ``K = rho(site) A c_w`` at the site, kg/m.
+    k_site_kg_m: f64,
+    /// Site altitude, m.
+    site_altitude_m: f64,
+    /// Air density at the site, kg/m³.
+    site_density_kg_m3: f64,
+    /// Liftoff time ``t_0`` (thrust first exceeds weight), s.
+    t_0: f64,
+    /// Burnout time ``t_B``, s.
+    t_b: f64,
+    /// Height at burnout ``h_B``, m.
+    h_b: f64,
+    /// Velocity at burnout ``v_B``, m/s.
+    v_b: f64,
+    /// Time of the apex ``t_S``, s from ignition.
+    t_s: f64,
+    /// Apex height above the site ``h_S``, m.
+    h_s: f64,
+    /// Largest velocity, m/s.
+    max_velocity_m_s: f64,
+    /// Largest Mach number.
+    max_mach: f64,
+    /// Liftoff thrust-to-weight ``F_avg / (m g)``.
+    thrust_to_weight: f64,
+    /// Ideal ejection delay ``t_S - t_B``, s.
+    ideal_delay_s: f64,
+    /// The nearest delay the motor is sold with, s (None if none known).
+    nearest_delay_s: Option<f64>,
+    /// ``nearest - ideal``, s: positive means the charge fires after the apex.
+    delay_error_s: Option<f64>,
+    /// ``(kind, value)`` pairs: ``("low_thrust_to_weight", ratio)`` below 5,
+    /// ``("high_mach_constant_drag", mach)`` above Mach 0.8.
+    warnings: Vec<(&'static str, f64)>,
+    /// The sampled trajectory if asked for (``trajectory=True``), else None.
+    trajectory: Option<Py<PyTrajectory>>,
+}
+
+fn status_name(s: FlightStatus) -> &'static str {
+    match s {
+        FlightStatus::Apex => "apex",
+        FlightStatus::NoLiftoff => "no_liftoff",
+        FlightStatus::SinksBeforeBurnout => "sinks_before_burnout",
+    }
+}
+
+fn warning_pair(w: &FlightWarning) -> (&'static str, f64) {
+    match *w {
+        FlightWarning::LowThrustToWeight { ratio } => ("low_thrust_to_weight", ratio),
+        FlightWarning::HighMachConstantDrag { mach } => ("high_mach_constant_drag", mach),
+    }
+}
+
+#[pymethods]
+impl PyFlightResult {
+    fn __repr__(&self) -> String {
+        format!(
+            "FlightResult({:?}, status={:?}, h_s={:.2} m, t_s={:.3} s, ideal_delay_s={:.2})",
+            self.designation, self.status, self.h_s, self.t_s, self.ideal_delay_s
+        )
+    }
+}
+
+/// The drag from the keyword arguments.
+fn drag_of(
+    diameter: Option<f64>,
+    cd: Option<f64>,
+    k: Option<f64>,
+) -> Result<Drag, PyRocketgramError> {
+    match (k, diameter, cd) {
+        (Some(k), None, None) => Ok(Drag::K(k)),
+        (None, Some(diameter_m), Some(c_w)) => Ok(Drag::Body { diameter_m, c_w }),
+        (Some(_), _, _) => Err(invalid(
+            "k",
+            "give the drag either as k, or as diameter with cd, not both",
+        )),
+        (None, Some(_), None) => Err(invalid("cd", "diameter needs cd (the drag coefficient)")),
+        (None, None, Some(_)) => Err(invalid(
+            "diameter",
+            "cd needs diameter (the body diameter, m)",
+        )),
+        (None, None, None) => Err(invalid(
+            "k",
+            "give the drag as k (kg/m), or as diameter (m) with cd",
+        )),
+    }
+}
+
+/// Apogee and time to apogee of one rocket on one motor.
+///
+/// Integrates the vertical flight (``physics.md`` §2–4) with the engine's default steps and
+/// finds the apex by Newton's method; the same computation as ``rocketgram flight``.
+///
+/// Parameters
+/// ----------
+/// motor : Motor
+///     From :meth:`Catalog.find` or :func:`read_motor_file`.
+/// mass : float
+///     Liftoff mass with the motor loaded, kg.
+/// diameter : float, optional
+///     Body (reference) diameter, m; needs ``cd``.
+/// cd : float, optional
+///     Drag coefficient ``c_w`` of the body.
+/// k : float, optional
+///     Drag parameter ``K = rho A c_w`` at the site, kg/m (instead of ``diameter`` and ``cd``).
+/// site_altitude : float, default 0.0
+///     Launch-site altitude above sea level, m.
+/// model : {"atmosphere", "curve", "fm"}, default "atmosphere"
+///     ``fm``: Fehskens–Malewicki closed form; ``curve``: real thrust curve, constant density
+///     and gravity; ``atmosphere``: plus the standard atmosphere and inverse-square gravity.
+/// temperature_offset : float, default 0.0
+///     Temperature offset of the day from the standard atmosphere, K.
+/// g0 : float, default 9.80665
+///     Standard gravity, m/s².
+/// gravity : {"constant", "inverse_square"}, optional
+///     Gravity model; default inverse-square for ``atmosphere``, constant otherwise.
+/// rho : float, optional
+///     Air density for ``K`` from ``diameter``/``cd`` and for the constant-density models,
+///     kg/m³; default the standard atmosphere at the site.
+/// trajectory : bool, default False
+///     Also return the sampled trajectory (:class:`Trajectory`).
+///
+/// Returns
+/// -------
+/// FlightResult
+///
+/// Raises
+/// ------
+/// InvalidValueError
+///     A value out of range (the message names it and the allowed range), or a bad option.
+/// IntegrationError
+///     The integration diverged or the apex search did not converge.
+///
+/// Examples
+/// --------
+/// >>> r = rocketgram.flight(motor, mass=4.5, diameter=0.12, cd=0.75)  # doctest: +SKIP
+/// >>> round(r.h_s)  # doctest: +SKIP
+#[pyfunction]
+#[pyo3(signature = (motor, *, mass, diameter = None, cd = None, k = None, site_altitude = 0.0,
+    model = "atmosphere".to_owned(), temperature_offset = 0.0, g0 = rocketgram_core::STANDARD_GRAVITY,
+    gravity = None, rho = None, trajectory = false))]
+#[allow(clippy::too_many_arguments)] // the keyword arguments of the Python function
+pub fn flight(
+    py: Python<'_>,
+    motor: &PyMotor,
+    mass: f64,
+    diameter: Option<f64>,
+    cd: Option<f64>,
+    k: Option<f64>,
+    site_altitude: f64,
+    model: String,
+    temperature_offset: f64,
+    g0: f64,
+    gravity: Option<String>,
+    rho: Option<f64>,
+    trajectory: bool,
+) -> PyResult<PyFlightResult> {
+    let setup = Setup {
+        site_altitude_m: site_altitude,
+        model,
+        temperature_offset_k: temperature_offset,
+        g0_m_s2: g0,
+        gravity,
+        rho_kg_m3: rho,
+    };
+    let (config, site) = setup.build()?;
+    let rocket = Rocket {
+        liftoff_mass_kg: mass,
+        drag: drag_of(diameter, cd, k)?,
+    };
+    let core_motor = &motor.motor;
+    let (prepared, flight) = py
+        .detach(|| -> rocketgram_core::Result<_> {
+            let prepared = FlightModel::new(core_motor, &site, &config)?;
+            let flight = prepared.simulate(&rocket, trajectory)?;
+            Ok((prepared, flight))
+        })
+        .map_err(PyRocketgramError::from)?;
+    let a = flight.apex;
+    let trajectory = if trajectory {
+        Some(Py::new(
+            py,
+            PyTrajectory {
+                samples: flight.trajectory,
+            },
+        )?)
+    } else {
+        None
+    };
+    Ok(PyFlightResult {
+        designation: core_motor.designation.clone(),
+        model: model_name(prepared.model()),
+        status: status_name(a.status),
+        liftoff_mass_kg: flight.liftoff_mass_kg,
+        k_site_kg_m: flight.k_site_kg_m,
+        site_altitude_m: site.altitude_m,
+        site_density_kg_m3: prepared.site_density_kg_m3(),
+        t_0: a.t_0,
+        t_b: a.t_b,
+        h_b: a.h_b,
+        v_b: a.v_b,
+        t_s: a.t_s,
+        h_s: a.h_s,
+        max_velocity_m_s: a.max_velocity_m_s,
+        max_mach: a.max_mach,
+        thrust_to_weight: a.thrust_to_weight,
+        ideal_delay_s: flight.ideal_delay_s,
+        nearest_delay_s: flight.nearest_delay_s,
+        delay_error_s: flight.delay_error_s,
+        warnings: flight.warnings.iter().map(warning_pair).collect(),
+        trajectory,
+    })
+}
+
+/// Air density of the U.S. Standard Atmosphere 1976 at geometric altitudes.
+///
+/// Parameters
+/// ----------
+/// altitude_m : sequence of float
+///     Geometric altitudes above sea level, m.
+/// temperature_offset : float, default 0.0
+///     Temperature offset of the day from the standard atmosphere, K (-100 to 100).
+///
+/// Returns
+/// -------
+/// numpy.ndarray
+///     Density, kg/m³, shape ``(n,)`` (1.225 at sea level on a standard day).
+///
+/// Raises
+/// ------
+/// InvalidValueError
+///     The temperature offset is out of range, or an altitude is not finite.
+#[pyfunction]
+#[pyo3(signature = (altitude_m, *, temperature_offset = 0.0))]
+pub fn standard_density(
+    py: Python<'_>,
+    altitude_m: Vec<f64>,
+    temperature_offset: f64,
+) -> PyResult<Bound<'_, PyArray1<f64>>> {
+    let atmosphere = rocketgram_core::StandardAtmosphere::new(temperature_offset)
+        .map_err(PyRocketgramError::from)?;
+    if let Some(bad) = altitude_m.iter().find(|h| !h.is_finite()) {
+        return Err(invalid("altitude_m", format!("altitude_m = {bad} must be finite")).into());
+    }
+    let rho: Vec<f64> = altitude_m.iter().map(|&h| atmosphere.density(h)).collect();
+    Ok(vector(py, &rho))
+}

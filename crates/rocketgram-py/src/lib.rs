@@ -1,0 +1,41 @@
+//! # rocketgram-py: the Python module `rocketgram._core`
+//!
+//! Thin adapters over `rocketgram-core` and `rocketgram-io`: each function extracts its
+//! arguments, runs the Rust call with the GIL released (`py.detach`) and converts the result
+//! into Python objects and numpy arrays. The Python package around it lives in
+//! `python/rocketgram`; the exception hierarchy in [`error`].
+
+mod arrays;
+mod config;
+mod error;
+mod flight;
+mod motor;
+mod nomogram;
+
+use pyo3::prelude::*;
+
+/// The compiled part of rocketgram (use the `rocketgram` package, which re-exports it).
+#[pymodule]
+mod _core {
+    #[pymodule_export]
+    use super::flight::{PyFlightResult, PyTrajectory, flight, standard_density};
+    #[pymodule_export]
+    use super::motor::{PyCatalog, PyFetchReport, PyMotor, PyMotorCurve, read_motor_file};
+    #[pymodule_export]
+    use super::nomogram::{
+        PyBestMass, PyDelayLine, PyLevelLine, PyLinePiece, PyNomogram, PySurfaces, nomogram,
+        surface,
+    };
+
+    use super::*;
+    use rocketgram_core::nomogram::{FLAG_HIGH_MACH, FLAG_LOW_THRUST_TO_WEIGHT, FLAG_NO_LIFTOFF};
+
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        m.add("FLAG_LOW_THRUST_TO_WEIGHT", FLAG_LOW_THRUST_TO_WEIGHT)?;
+        m.add("FLAG_HIGH_MACH", FLAG_HIGH_MACH)?;
+        m.add("FLAG_NO_LIFTOFF", FLAG_NO_LIFTOFF)?;
+        error::register(m)
+    }
+}

@@ -1,0 +1,80 @@
+"""rocketgram: apogee and time to apogee of model and high-power rockets, and nomograms.
+
+The numerics are Rust (``rocketgram._core``); this package re-exports them and adds
+matplotlib plots (:mod:`rocketgram.plot`, install the ``plot`` extra). SI units throughout:
+kg, m, s, N, and ``K = rho A c_w`` in kg/m.
+
+Examples
+--------
+>>> import rocketgram
+>>> cat = rocketgram.Catalog.open("catalog/")                      # doctest: +SKIP
+>>> j350 = cat.find("J350W")                                        # doctest: +SKIP
+>>> r = rocketgram.flight(j350, mass=4.5, diameter=0.12, cd=0.75)   # doctest: +SKIP
+>>> nomo = rocketgram.nomogram(j350)                                # doctest: +SKIP
+"""
+
+from rocketgram._core import (
+    FLAG_HIGH_MACH,
+    FLAG_LOW_THRUST_TO_WEIGHT,
+    FLAG_NO_LIFTOFF,
+    BestMass,
+    Catalog,
+    DelayLine,
+    FetchReport,
+    FlightResult,
+    LevelLine,
+    LinePiece,
+    Motor,
+    MotorCurve,
+    Nomogram,
+    Surfaces,
+    Trajectory,
+    __version__,
+    flight,
+    nomogram,
+    read_motor_file,
+    standard_density,
+    surface,
+)
+from rocketgram.exceptions import (
+    CatalogError,
+    DownloadError,
+    FileAccessError,
+    IntegrationError,
+    InvalidValueError,
+    MissingFileError,
+    MotorLookupError,
+    RocketgramError,
+)
+
+__all__ = [
+    "FLAG_HIGH_MACH",
+    "FLAG_LOW_THRUST_TO_WEIGHT",
+    "FLAG_NO_LIFTOFF",
+    "BestMass",
+    "Catalog",
+    "CatalogError",
+    "DelayLine",
+    "DownloadError",
+    "FetchReport",
+    "FileAccessError",
+    "FlightResult",
+    "IntegrationError",
+    "InvalidValueError",
+    "LevelLine",
+    "LinePiece",
+    "MissingFileError",
+    "Motor",
+    "MotorCurve",
+    "MotorLookupError",
+    "Nomogram",
+    "RocketgramError",
+    "Surfaces",
+    "Trajectory",
+    "__version__",
+    "flight",
+    "nomogram",
+    "read_motor_file",
+    "standard_density",
+    "surface",
+]
