@@ -15,6 +15,38 @@ _Model = Literal["fm", "curve", "atmosphere"]
 _Gravity = Literal["constant", "inverse_square"]
 _Scale = Literal["log", "linear"]
 
+__all__ = [
+    "BestMass",
+    "Catalog",
+    "CatalogError",
+    "DelayLine",
+    "DownloadError",
+    "FLAG_HIGH_MACH",
+    "FLAG_LOW_THRUST_TO_WEIGHT",
+    "FLAG_NO_LIFTOFF",
+    "FetchReport",
+    "FileAccessError",
+    "FlightResult",
+    "IntegrationError",
+    "InvalidValueError",
+    "LevelLine",
+    "LinePiece",
+    "MissingFileError",
+    "Motor",
+    "MotorCurve",
+    "MotorLookupError",
+    "Nomogram",
+    "RocketgramError",
+    "Surfaces",
+    "Trajectory",
+    "__version__",
+    "flight",
+    "nomogram",
+    "read_motor_file",
+    "standard_density",
+    "surface",
+]
+
 __version__: str
 FLAG_LOW_THRUST_TO_WEIGHT: int
 FLAG_HIGH_MACH: int

@@ -93,28 +93,49 @@ def _motor_title(motor: Motor, nomo: Nomogram) -> str:
     )
 
 
-def _label_line(
-    ax: Axes, line: LevelLine, color: str, fraction: float, text: str, gid: str
-) -> None:
-    """Write ``text`` on the longest piece of ``line`` at ``fraction`` of its support points."""
-    pieces = [p for p in line.pieces if len(p.support) > 0]
-    if not pieces:
-        return
-    piece = max(pieces, key=lambda p: len(p.support))
-    support = piece.support
-    i = min(len(support) - 1, max(0, int(round(fraction * (len(support) - 1)))))
-    x, y = support[i]
-    ax.annotate(
-        text,
-        (x, y),
-        color=color,
-        fontsize=7,
-        ha="center",
-        va="center",
-        gid=gid,
-        bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.85},
-        zorder=6,
-    )
+class _Labels:
+    """Greedy label placement: each label goes to the point of its line farthest (in axes
+    fractions) from the labels placed before it, the chart edges and the legend corner."""
+
+    def __init__(self, ax: Axes) -> None:
+        self.ax = ax
+        self.placed: list[tuple[float, float]] = []
+
+    def _to_axes(self, xy: Any) -> Any:
+        display = self.ax.transData.transform(xy)
+        return self.ax.transAxes.inverted().transform(display)
+
+    def add(self, line: LevelLine, color: str, text: str, gid: str) -> None:
+        points = [p.support for p in line.pieces if len(p.support) > 0]
+        if not points:
+            return
+        data = np.concatenate(points)
+        uv = self._to_axes(data)
+        inside = (uv[:, 0] > 0.04) & (uv[:, 0] < 0.96) & (uv[:, 1] > 0.04) & (uv[:, 1] < 0.96)
+        legend = (uv[:, 0] > 0.6) & (uv[:, 1] > 0.7)
+        ok = inside & ~legend
+        if not ok.any():
+            ok = np.ones(len(uv), dtype=bool)
+        score = np.full(len(uv), 1.0)
+        for pu, pv in self.placed:
+            # Labels are wider than tall: weigh horizontal distance less.
+            dist = np.hypot((uv[:, 0] - pu) / 2.0, uv[:, 1] - pv)
+            score = np.minimum(score, dist)
+        score[~ok] = -1.0
+        i = int(np.argmax(score))
+        self.placed.append((float(uv[i, 0]), float(uv[i, 1])))
+        x, y = data[i]
+        self.ax.annotate(
+            text,
+            (x, y),
+            color=color,
+            fontsize=7,
+            ha="center",
+            va="center",
+            gid=gid,
+            bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.85},
+            zorder=6,
+        )
 
 
 def _draw_lines(
@@ -123,16 +144,15 @@ def _draw_lines(
     *,
     color: str,
     symbol: str,
-    fractions: Sequence[float],
+    labels: _Labels | None,
     linewidth: float = 1.1,
     linestyle: str = "-",
-    label_lines: bool = True,
 ) -> int:
     """Draws level lines exactly from their control points; returns the number of paths."""
     from matplotlib.patches import PathPatch
 
     count = 0
-    for n, line in enumerate(lines):
+    for line in lines:
         for path in level_line_path(line):
             ax.add_patch(
                 PathPatch(
@@ -146,16 +166,9 @@ def _draw_lines(
                 )
             )
             count += 1
-        if label_lines:
+        if labels is not None:
             text = f"{symbol} {_format_value(line.target)} {line.unit}"
-            _label_line(
-                ax,
-                line,
-                color,
-                fractions[n % len(fractions)],
-                text,
-                gid=f"label:{line.quantity}:{line.target:g}",
-            )
+            labels.add(line, color, text, gid=f"label:{line.quantity}:{line.target:g}")
     return count
 
 
@@ -319,6 +332,7 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
     ax.set_ylim(k[0], k[-1])
 
     handles = _shade_flags(ax, nomo)
+    labels = _Labels(ax)
 
     # Delay bands (shaded from the coast-time grid) and their exact edges and centres.
     for d in nomo.delay_lines:
@@ -330,7 +344,7 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
                 np.where(s.no_liftoff, np.nan, s.coast_time_s),
                 levels=[lo, hi],
                 colors=[DELAY_COLOR],
-                alpha=0.10,
+                alpha=0.06,
                 zorder=2,
             )
         _draw_lines(
@@ -338,17 +352,16 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
             [d.early_edge, d.late_edge],
             color=DELAY_COLOR,
             symbol="",
-            fractions=[0.5],
+            labels=None,
             linewidth=0.5,
             linestyle=":",
-            label_lines=False,
         )
         _draw_lines(
             ax,
             [d.center],
             color=DELAY_COLOR,
             symbol="delay",
-            fractions=[0.15],
+            labels=labels,
             linewidth=1.4,
             linestyle="--",
         )
@@ -358,14 +371,14 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
         nomo.apogee_lines,
         color=APOGEE_COLOR,
         symbol="$h_S$",
-        fractions=[0.25, 0.4, 0.55],
+        labels=labels,
     )
     _draw_lines(
         ax,
         nomo.apex_time_lines,
         color=APEX_TIME_COLOR,
         symbol="$t_S$",
-        fractions=[0.75, 0.88, 0.62],
+        labels=labels,
     )
 
     for best, color, label in (
@@ -397,10 +410,24 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
     ax.tick_params(labelleft=False, left=True, right=True, labelright=True)
     ax.yaxis.set_label_position("right")
     ax.set_ylabel("$K = \\rho\\,A\\,c_w$ at the site (kg/m)")
+    if s.k_scale == "log":
+        from matplotlib.ticker import LogFormatterSciNotation
+
+        ax.yaxis.set_minor_formatter(
+            LogFormatterSciNotation(labelOnlyBase=False, minor_thresholds=(2, 0.4))
+        )
+        ax.tick_params(axis="y", which="minor", labelsize=7)
     ax.grid(True, which="major", linewidth=0.3, alpha=0.5)
     ax.grid(True, which="minor", linewidth=0.2, alpha=0.3)
     mp = motor.propellant_mass_kg
-    top = ax.secondary_xaxis("top", functions=(lambda m: m - mp, lambda m0: m0 + mp))
+
+    def to_m0(m: Any) -> Any:
+        return np.asarray(m, dtype=float) - mp
+
+    def to_m(m0: Any) -> Any:
+        return np.asarray(m0, dtype=float) + mp
+
+    top = ax.secondary_xaxis("top", functions=(to_m0, to_m))
     top.set_xlabel(
         f"burnt-out mass $m_0 = m - m_p$ (kg), $m_p$ = {mp * 1e3:.0f} g", fontsize=8
     )
