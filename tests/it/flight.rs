@@ -759,3 +759,33 @@ fn convergence_table() {
         }
     }
 }
+
+#[test]
+fn drag_too_strong_for_the_fixed_step_is_an_error_not_a_number() {
+    // K = 20 kg/m on a 0.7 kg rocket (a parachute, not a rocket): explicit RK4 at the default
+    // steps is unstable there. Without the guard the atmosphere model returned a 644 m "apex"
+    // after 0.03 s; now every model says why, and more steps make it work again.
+    let m = synthetic_j();
+    for model_level in [Model::Curve, Model::Atmosphere] {
+        let config = FlightConfig::new(model_level);
+        let fm = model(&m, &LaunchSite::default(), &config);
+        match fm.apex(0.7, 20.0) {
+            Err(rocketgram_core::Error::TooStiff {
+                stiffness, limit, ..
+            }) => {
+                assert!(stiffness > limit);
+            }
+            other => panic!("{model_level:?}: expected TooStiff, got {other:?}"),
+        }
+        let mut fine = config.clone();
+        fine.steps.burn_min *= 20;
+        fine.steps.per_segment *= 20;
+        let apex = model(&m, &LaunchSite::default(), &fine)
+            .apex(0.7, 20.0)
+            .unwrap();
+        // Terminal-velocity bound: under thrust F the speed never exceeds sqrt(2 F_max / K).
+        let f_max = m.curve.peak_thrust_n();
+        assert!(apex.max_velocity_m_s <= (2.0 * f_max / 20.0).sqrt());
+        assert!(apex.h_s < apex.t_s * (2.0 * f_max / 20.0).sqrt());
+    }
+}

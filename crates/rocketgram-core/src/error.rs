@@ -72,6 +72,23 @@ pub enum Error {
         /// Time of the last finite state, s.
         time_s: f64,
     },
+    /// The drag is too strong for the fixed step: explicit RK4 is only stable while the drag
+    /// rate `K |v| dt / m` stays below about 2.8, and only accurate well below that.
+    #[error(
+        "the drag is too strong for the step count in the {phase} phase at t = {time_s} s \
+         (K|v|dt/m = {stiffness:.2} > {limit}): check K (model rockets have K below about \
+         0.5 kg/m), or increase the number of steps"
+    )]
+    TooStiff {
+        /// `burn` or `coast`.
+        phase: &'static str,
+        /// Time of the step, s.
+        time_s: f64,
+        /// `K |v| dt / m` of that step.
+        stiffness: f64,
+        /// The largest accepted value.
+        limit: f64,
+    },
 }
 
 /// `Result` with the core's [`Error`].

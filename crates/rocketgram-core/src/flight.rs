@@ -370,6 +370,11 @@ pub struct Flight {
 const MAX_NEWTON: u32 = 50;
 /// Convergence of the apex time, s.
 const APEX_TOL_S: f64 = 1e-10;
+/// Largest accepted drag rate `K |v| dt / m` of one RK4 step. RK4 is stable on the negative
+/// real axis up to 2.785; beyond 1 its error is no longer small, and a rocket this draggy is no
+/// model rocket (K = 20 kg/m on 0.7 kg reaches it). Densities above the site are lower than at
+/// the site, so the site `K` bounds the rate in every model.
+const MAX_DRAG_RATE: f64 = 1.0;
 /// Coast steps of the coarse pre-solve that starts the atmosphere model's apex search.
 const COARSE_STEPS: u32 = 12;
 
@@ -1112,6 +1117,15 @@ impl FlightModel {
                         time_s: s.t0 + tau,
                     });
                 }
+                let drag_rate = 2.0 * env.k_half * v.abs() * im_e * dt;
+                if drag_rate > MAX_DRAG_RATE {
+                    return Err(Error::TooStiff {
+                        phase: "burn",
+                        time_s: t,
+                        stiffness: drag_rate,
+                        limit: MAX_DRAG_RATE,
+                    });
+                }
                 if h < 0.0 {
                     return Ok(Burnout {
                         status: FlightStatus::SinksBeforeBurnout,
@@ -1175,6 +1189,7 @@ impl FlightModel {
     ) -> Result<(f64, f64)> {
         let dt = (t_end - self.burn_time_s) / f64::from(n);
         let inv_m = 1.0 / m0;
+
         let coast = (0.0, inv_m);
         let (mut h, mut v) = (h_b, v_b);
         let mut air = env.air_linear(h);
@@ -1254,6 +1269,18 @@ impl FlightModel {
                 next = t_b + 0.5 * (t_end - t_b);
             }
             if d.abs() < APEX_TOL_S {
+                // The speed only falls during the coast: the first step has the largest drag
+                // rate. (Checked on the converged step, not on the coarse Newton passes.)
+                let dt = (next - t_b) / f64::from(self.steps.coast);
+                let drag_rate = 2.0 * env.k_half * v_b.abs() * dt / m0;
+                if drag_rate > MAX_DRAG_RATE {
+                    return Err(Error::TooStiff {
+                        phase: "coast",
+                        time_s: t_b,
+                        stiffness: drag_rate,
+                        limit: MAX_DRAG_RATE,
+                    });
+                }
                 return Ok((next, h + d * (v - 0.5 * g * d)));
             }
             t_end = next;

@@ -220,9 +220,10 @@ fn core_parts(e: &rocketgram_core::Error) -> (Class, Option<&'static str>) {
         E::InvalidConfig { parameter, .. } => (Class::InvalidValue, Some(*parameter)),
         E::InvalidDragTable { .. } => (Class::InvalidValue, Some("drag table")),
         E::InvalidCurve { .. } => (Class::InvalidValue, None),
-        E::InvalidSpline { .. } | E::ApexNotConverged { .. } | E::Diverged { .. } => {
-            (Class::Integration, None)
-        }
+        E::InvalidSpline { .. }
+        | E::ApexNotConverged { .. }
+        | E::Diverged { .. }
+        | E::TooStiff { .. } => (Class::Integration, None),
     }
 }
 
