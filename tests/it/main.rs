@@ -7,10 +7,11 @@
 mod catalog;
 mod fetch;
 mod flight;
-mod nomogram;
 mod fuzz;
+mod nomogram;
 mod parsers;
 mod reference;
+mod results;
 
 use std::path::PathBuf;
 

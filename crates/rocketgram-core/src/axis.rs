@@ -11,6 +11,7 @@ use crate::error::{Error, Result};
 
 /// How data values map to plot coordinates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "lowercase")]
 pub enum Scale {
     /// `u = (v - min) / (max - min)`.
@@ -21,6 +22,7 @@ pub enum Scale {
 
 /// A chart axis with `points` grid points from `min` to `max` (both included).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct Axis {
     /// Smallest value (SI units of the quantity).
     pub min: f64,

@@ -23,6 +23,7 @@ use crate::motor::{Delays, Motor};
 
 /// The model level (`physics.md` §3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub enum Model {
     /// Fehskens–Malewicki closed form: `F_avg`, `m* = m0 + m_p/2`, constant `rho` and `g`.
     Fm,
@@ -68,6 +69,7 @@ pub struct Rocket {
 
 /// Where the rocket is launched.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct LaunchSite {
     /// Geometric altitude above sea level, m.
     pub altitude_m: f64,
@@ -96,6 +98,7 @@ impl LaunchSite {
 /// Drag shape `f(M) = Cd(M)/c_w` over Mach number: sorted points, linear in between, constant
 /// beyond the ends.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct DragShape {
     mach: Vec<f64>,
     factor: Vec<f64>,
@@ -160,6 +163,7 @@ impl DragShape {
 
 /// Fixed numbers of RK4 steps per phase (`physics.md` §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct Steps {
     /// Steps on every linear segment of the thrust curve (also on the partial segment after
     /// liftoff), so every breakpoint is a step boundary.
@@ -219,6 +223,7 @@ impl Steps {
 
 /// Everything about a flight computation that is not the motor, the site or the rocket.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct FlightConfig {
     /// Model level.
     pub model: Model,

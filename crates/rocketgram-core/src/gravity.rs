@@ -14,6 +14,7 @@ pub const STANDARD_GRAVITY: f64 = 9.80665;
 
 /// How gravity varies with height.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub enum GravityModel {
     /// `g = g0` everywhere (the `fm` and `curve` models).
     Constant,
@@ -23,6 +24,7 @@ pub enum GravityModel {
 
 /// Gravity: the model and its sea-level value `g0`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct Gravity {
     /// How it varies with height.
     pub model: GravityModel,

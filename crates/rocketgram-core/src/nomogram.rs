@@ -30,6 +30,7 @@ pub const MAX_CREDIBLE_MACH: f64 = 0.8;
 
 /// What to compute for a nomogram.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct NomogramOptions {
     /// Grid points along the mass axis.
     pub mass_points: usize,
@@ -87,6 +88,7 @@ pub fn default_ranges(motor: &Motor, model: &FlightModel) -> ((f64, f64), (f64, 
 
 /// The apogee and apex-time surfaces on a grid.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct Surfaces {
     /// Liftoff mass axis, kg.
     pub mass: Axis,
@@ -153,6 +155,7 @@ pub fn surfaces(model: &FlightModel, mass: Axis, k: Axis) -> Result<Surfaces> {
 
 /// Which surface a level line belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(rename_all = "snake_case")]
 pub enum Quantity {
     /// `h_S`, m.
@@ -183,6 +186,7 @@ impl Quantity {
 
 /// One connected piece of a level line in data coordinates `(m kg, K kg/m)`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct LinePiece {
     /// Support points on the surface, `[m, K]`.
     pub support: Vec<[f64; 2]>,
@@ -197,6 +201,7 @@ pub struct LinePiece {
 
 /// A level line `quantity = target`: zero pieces when the target is out of reach.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct LevelLine {
     /// The surface.
     pub quantity: Quantity,
@@ -219,6 +224,7 @@ impl LevelLine {
 
 /// A delay the motor is sold with, as a line on the chart with its tolerance band.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct DelayLine {
     /// The delay, s after burnout.
     pub delay_s: f64,
@@ -234,6 +240,7 @@ pub struct DelayLine {
 
 /// For each `K` of the grid, the liftoff mass that maximises `h_S` (and `t_S`) in the chart.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct BestMass {
     /// `K`, kg/m (the grid values where an interior optimum exists).
     pub k_kg_m: Vec<f64>,
@@ -245,6 +252,7 @@ pub struct BestMass {
 
 /// A full nomogram of one motor.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub struct Nomogram {
     /// The surfaces on the grid.
     pub surfaces: Surfaces,

@@ -89,6 +89,15 @@ pub enum Error {
         /// Every known manufacturer, as `name (abbrev)`.
         known: Vec<String>,
     },
+    /// A results file is not one this version of rocketgram can read, or a record in it is
+    /// malformed; `reason` names the message index and motor where there is one.
+    #[error("{}: {reason}", path.display())]
+    Results {
+        /// The results file.
+        path: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
     /// The core rejected a value.
     #[error(transparent)]
     Core(#[from] rocketgram_core::Error),

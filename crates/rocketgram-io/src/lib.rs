@@ -11,7 +11,8 @@
 //!   `manufacturers.json`;
 //! - [`catalog`]: a catalogue directory tree loaded and indexed;
 //! - [`fetch`]: the download from the ThrustCurve.org API;
-//! - [`atomic`]: writing files atomically (temporary file, then rename).
+//! - [`atomic`]: writing files atomically (temporary file, then rename);
+//! - [`results`]: the nomogram results file (MCAP, JSON messages with a JSON Schema).
 #![warn(missing_docs)]
 
 pub mod atomic;
@@ -25,6 +26,7 @@ pub mod fetch;
 pub mod metadata;
 pub mod motor_file;
 mod number;
+pub mod results;
 pub mod rse;
 
 pub use error::{Error, Location, Result};

@@ -3,12 +3,24 @@
 use std::path::{Path, PathBuf};
 
 use rocketgram_core::{Delays, MassCurve, Motor, ThrustCurve};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Location, Result};
 
 /// The format of a motor data file.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    schemars::JsonSchema,
+)]
 pub enum FileFormat {
     /// RASP `.eng` (text).
     Rasp,

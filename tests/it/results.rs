@@ -1,0 +1,419 @@
+//! The results file (MCAP, JSON messages with a derived JSON Schema): round trip of real
+//! nomograms, compression, the schema against real messages, atomic writes, reader errors.
+#![allow(clippy::unwrap_used)]
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use rocketgram_core::nomogram::{NomogramOptions, nomogram};
+use rocketgram_core::{FlightConfig, FlightModel, LaunchSite};
+use rocketgram_io::catalog::{Catalog, CatalogMotor};
+use rocketgram_io::results::{
+    MESSAGE_ENCODING, NOMOGRAM_TOPIC, NomogramRecord, NomogramWriter, ResultsFile, SCHEMA_NAME,
+    SCHEMA_VERSION, nomogram_record, read_results, record_schema,
+};
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+
+use crate::shared_catalog;
+
+fn catalog() -> &'static Catalog {
+    static CATALOG: OnceLock<Catalog> = OnceLock::new();
+    CATALOG.get_or_init(|| Catalog::open(&shared_catalog()).unwrap())
+}
+
+fn coarse() -> NomogramOptions {
+    NomogramOptions {
+        mass_points: 24,
+        k_points: 24,
+        extra_apogee_m: vec![1234.0],
+        ..NomogramOptions::default()
+    }
+}
+
+/// A small, a middle and a large motor of the real catalogue.
+fn motors() -> Vec<&'static CatalogMotor> {
+    let cat = catalog();
+    vec![
+        cat.find_in("C6", Some("Estes")).unwrap(),
+        cat.find_in("J350W", Some("AeroTech")).unwrap(),
+        cat.find_in("M1297W", Some("AeroTech")).unwrap(),
+    ]
+}
+
+/// Records of the three motors, computed once.
+fn records() -> &'static [NomogramRecord] {
+    static RECORDS: OnceLock<Vec<NomogramRecord>> = OnceLock::new();
+    RECORDS.get_or_init(|| {
+        let site = LaunchSite {
+            altitude_m: 1400.0,
+            temperature_offset_k: 5.0,
+        };
+        motors()
+            .iter()
+            .map(|m| nomogram_record(m, &site, &FlightConfig::default(), &coarse()).unwrap())
+            .collect()
+    })
+}
+
+fn write_all(path: &Path, records: &[NomogramRecord]) {
+    let mut w = NomogramWriter::create(path).unwrap();
+    for (i, r) in records.iter().enumerate() {
+        let at = w.write(r).unwrap();
+        assert_eq!(at.index as usize, i);
+        assert_eq!(at.log_time_ns, i as u64 * 1_000_000_000);
+    }
+    let done = w.finish().unwrap();
+    assert_eq!(done.messages as usize, records.len());
+    assert_eq!(done.bytes, std::fs::metadata(path).unwrap().len());
+}
+
+#[test]
+fn real_nomograms_read_back_equal_with_their_provenance() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("out.mcap");
+    let written = records();
+    write_all(&path, written);
+    let read = read_results(&path).unwrap();
+    assert_eq!(read.len(), 3);
+    // Bit-exact: every f64 of the surfaces and lines survives the JSON round trip.
+    assert_eq!(read, written);
+
+    let site = LaunchSite {
+        altitude_m: 1400.0,
+        temperature_offset_k: 5.0,
+    };
+    for (record, motor) in read.iter().zip(motors()) {
+        let curve = motor.selected();
+        assert_eq!(record.schema_version, SCHEMA_VERSION);
+        assert_eq!(record.motor.designation, motor.designation);
+        assert_eq!(record.motor.manufacturer, motor.manufacturer);
+        assert_eq!(record.motor.motor_id, motor.motor_id);
+        assert_eq!(record.motor.simfile_id, curve.simfile_id);
+        // The file name carries the simfile id: `<commonName>_<simfileId>.<ext>`.
+        let id = curve.simfile_id.as_deref().unwrap();
+        assert!(
+            record.motor.source_file.contains(id),
+            "{}",
+            record.motor.source_file
+        );
+        let sha = Sha256::digest(std::fs::read(&curve.path).unwrap());
+        let hex: String = sha.iter().map(|b| format!("{b:02x}")).collect();
+        assert_eq!(record.motor.source_sha256, hex);
+        assert_eq!(record.motor.total_impulse_ns, curve.total_impulse_ns);
+        // The nomogram is what the core computes for this motor, site and options.
+        let m = motor.to_motor();
+        let model = FlightModel::new(&m, &site, &FlightConfig::default()).unwrap();
+        assert_eq!(record.nomogram, nomogram(&m, &model, &coarse()).unwrap());
+        assert_eq!(record.site.density_kg_m3, model.site_density_kg_m3());
+        assert_eq!(record.nomogram.delay_lines.len(), m.delays.seconds.len());
+        assert!(
+            record
+                .nomogram
+                .apogee_lines
+                .iter()
+                .any(|l| l.target == 1234.0)
+        );
+        // Flag counts and worst fidelity agree with the data they summarise.
+        let flags = &record.nomogram.surfaces.flags;
+        assert_eq!(
+            record.flagged_points.no_liftoff,
+            flags.iter().filter(|&&f| f & 4 != 0).count()
+        );
+        let worst = record
+            .lines()
+            .flat_map(|l| &l.pieces)
+            .map(|p| p.max_rel_deviation)
+            .fold(0.0, f64::max);
+        assert_eq!(record.worst_rel_deviation, worst);
+        assert!(
+            worst > 0.0 && worst < 1e-2,
+            "{} worst {worst}",
+            record.motor.designation
+        );
+    }
+}
+
+#[test]
+fn chunks_are_zstd_compressed_and_the_summary_is_stable() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("out.mcap");
+    write_all(&path, records());
+    let file = ResultsFile::open(&path).unwrap();
+    let summary = file.summary().unwrap();
+    assert!(summary.chunks >= 1);
+    assert!(
+        summary.chunk_compression.iter().all(|c| c == "zstd"),
+        "{:?}",
+        summary.chunk_compression
+    );
+    let json_bytes: usize = records()
+        .iter()
+        .map(|r| serde_json::to_vec(r).unwrap().len())
+        .sum();
+    let file_bytes = std::fs::metadata(&path).unwrap().len() as usize;
+    assert!(
+        file_bytes * 2 < json_bytes,
+        "file {file_bytes} B vs JSON {json_bytes} B"
+    );
+    assert!(summary.compressed_bytes < summary.uncompressed_bytes);
+    // Sizes depend on the zstd version: the snapshot holds the structure only.
+    insta::assert_json_snapshot!(
+        "mcap_summary",
+        serde_json::json!({ "channels": summary.channels, "messages": summary.messages })
+    );
+}
+
+#[test]
+fn json_schema_snapshot() {
+    insta::assert_json_snapshot!("nomogram_record_schema", record_schema());
+}
+
+/// Checks `value` against the subset of JSON Schema that schemars emits (inlined: no `$ref`).
+fn check(value: &Value, schema: &Value, path: &str, errors: &mut Vec<String>) {
+    if schema == &Value::Bool(true) {
+        return;
+    }
+    if let Some(any) = schema.get("anyOf").or_else(|| schema.get("oneOf")) {
+        let ok = any.as_array().unwrap().iter().any(|s| {
+            let mut e = Vec::new();
+            check(value, s, path, &mut e);
+            e.is_empty()
+        });
+        if !ok {
+            errors.push(format!("{path}: matches no alternative"));
+        }
+        return;
+    }
+    if let Some(c) = schema.get("const") {
+        if c != value {
+            errors.push(format!("{path}: {value} is not {c}"));
+        }
+    }
+    if let Some(e) = schema.get("enum") {
+        if !e.as_array().unwrap().contains(value) {
+            errors.push(format!("{path}: {value} not in {e}"));
+        }
+    }
+    if let Some(t) = schema.get("type") {
+        let types: Vec<&str> = match t {
+            Value::String(s) => vec![s.as_str()],
+            Value::Array(a) => a.iter().map(|v| v.as_str().unwrap()).collect(),
+            _ => panic!("{path}: odd type {t}"),
+        };
+        let actual = match value {
+            Value::Null => "null",
+            Value::Bool(_) => "boolean",
+            Value::Number(n) if n.is_u64() || n.is_i64() => "integer",
+            Value::Number(_) => "number",
+            Value::String(_) => "string",
+            Value::Array(_) => "array",
+            Value::Object(_) => "object",
+        };
+        let ok = types.contains(&actual) || (actual == "integer" && types.contains(&"number"));
+        if !ok {
+            errors.push(format!("{path}: {actual} where the schema says {types:?}"));
+            return;
+        }
+    }
+    match value {
+        Value::Object(map) => {
+            let props = schema.get("properties").and_then(Value::as_object);
+            for req in schema
+                .get("required")
+                .and_then(Value::as_array)
+                .into_iter()
+                .flatten()
+            {
+                if !map.contains_key(req.as_str().unwrap()) {
+                    errors.push(format!("{path}: required {req} missing"));
+                }
+            }
+            for (k, v) in map {
+                match props.and_then(|p| p.get(k)) {
+                    Some(s) => check(v, s, &format!("{path}.{k}"), errors),
+                    None => errors.push(format!("{path}.{k}: not in the schema")),
+                }
+            }
+        }
+        Value::Array(items) => {
+            let prefix = schema.get("prefixItems").and_then(Value::as_array);
+            for (i, v) in items.iter().enumerate() {
+                let s = prefix
+                    .and_then(|p| p.get(i))
+                    .or_else(|| schema.get("items"));
+                match s {
+                    Some(s) => check(v, s, &format!("{path}[{i}]"), errors),
+                    None => errors.push(format!("{path}[{i}]: no item schema")),
+                }
+            }
+            let len = items.len() as u64;
+            if schema
+                .get("minItems")
+                .and_then(Value::as_u64)
+                .is_some_and(|m| len < m)
+                || schema
+                    .get("maxItems")
+                    .and_then(Value::as_u64)
+                    .is_some_and(|m| len > m)
+            {
+                errors.push(format!("{path}: {len} items outside minItems/maxItems"));
+            }
+        }
+        _ => {}
+    }
+}
+
+#[test]
+fn every_field_of_real_messages_is_in_the_schema() {
+    let schema = record_schema();
+    assert!(
+        !schema.to_string().contains("$ref"),
+        "Foxglove needs inlined subschemas"
+    );
+    for record in records() {
+        let value = serde_json::to_value(record).unwrap();
+        let mut errors = Vec::new();
+        check(&value, &schema, "$", &mut errors);
+        assert!(
+            errors.is_empty(),
+            "{}: {errors:#?}",
+            record.motor.designation
+        );
+    }
+    // The checker is not vacuous: a stray field, a wrong type and a missing field are caught.
+    let mut value = serde_json::to_value(&records()[0]).unwrap();
+    value["motor"]["colour"] = Value::from("red");
+    value["site"]["altitude_m"] = Value::from("high");
+    value["options"]
+        .as_object_mut()
+        .unwrap()
+        .remove("mass_points");
+    let mut errors = Vec::new();
+    check(&value, &schema, "$", &mut errors);
+    assert_eq!(errors.len(), 3, "{errors:#?}");
+}
+
+#[test]
+fn a_writer_dropped_without_finish_leaves_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("out.mcap");
+    {
+        let mut w = NomogramWriter::create(&path).unwrap();
+        w.write(&records()[0]).unwrap();
+        // The temporary file exists beside the target while writing...
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        assert!(!path.exists());
+    }
+    // ...and is gone after the drop; the target never appeared.
+    assert!(!path.exists());
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+
+    // A finished file replaces an older one, leaving exactly one file.
+    std::fs::write(&path, b"old").unwrap();
+    write_all(&path, &records()[..1]);
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    assert_eq!(read_results(&path).unwrap().len(), 1);
+}
+
+#[test]
+fn the_writer_refuses_non_finite_numbers_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut record = records()[0].clone();
+    record.nomogram.surfaces.apex_time_s[5] = f64::NAN;
+    let mut w = NomogramWriter::create(&dir.path().join("nan.mcap")).unwrap();
+    let e = w.write(&record).unwrap_err().to_string();
+    assert!(
+        e.contains("nomogram.surfaces.apex_time_s") && e.contains(&record.motor.designation),
+        "{e}"
+    );
+    assert_eq!(w.messages(), 0);
+}
+
+/// Writes raw messages on the nomogram topic with the real schema, for the reader's errors.
+fn write_raw(path: &Path, messages: &[Vec<u8>]) {
+    let mut w = mcap::Writer::new(std::io::BufWriter::new(
+        std::fs::File::create(path).unwrap(),
+    ))
+    .unwrap();
+    let schema = serde_json::to_vec(&record_schema()).unwrap();
+    let sid = w.add_schema(SCHEMA_NAME, "jsonschema", &schema).unwrap();
+    let cid = w
+        .add_channel(sid, NOMOGRAM_TOPIC, MESSAGE_ENCODING, &Default::default())
+        .unwrap();
+    for (i, data) in messages.iter().enumerate() {
+        let header = mcap::records::MessageHeader {
+            channel_id: cid,
+            sequence: i as u32,
+            log_time: i as u64,
+            publish_time: i as u64,
+        };
+        w.write_to_known_channel(&header, data).unwrap();
+    }
+    w.finish().unwrap();
+}
+
+#[test]
+fn reader_errors_name_the_file_message_and_motor() {
+    let dir = tempfile::tempdir().unwrap();
+
+    let not_mcap = dir.path().join("x.mcap");
+    std::fs::write(&not_mcap, "{\"json\": true}").unwrap();
+    let e = read_results(&not_mcap).unwrap_err().to_string();
+    assert!(
+        e.contains("x.mcap") && e.contains("not an MCAP file"),
+        "{e}"
+    );
+
+    let good = serde_json::to_value(&records()[1]).unwrap();
+    let mut future = good.clone();
+    future["schema_version"] = Value::from(SCHEMA_VERSION + 1);
+    let mut broken = good.clone();
+    broken["nomogram"]["surfaces"]["apogee_m"] = Value::from("lots");
+    let versioned = dir.path().join("v.mcap");
+    write_raw(
+        &versioned,
+        &[
+            serde_json::to_vec(&good).unwrap(),
+            serde_json::to_vec(&future).unwrap(),
+        ],
+    );
+    let e = read_results(&versioned).unwrap_err().to_string();
+    assert!(
+        e.contains("message 1 (motor J350W)")
+            && e.contains(&format!("schema version {}", SCHEMA_VERSION + 1)),
+        "{e}"
+    );
+
+    let malformed = dir.path().join("m.mcap");
+    write_raw(
+        &malformed,
+        &[
+            serde_json::to_vec(&broken).unwrap(),
+            b"{\"schema_version\": 1, \"motor\": ".to_vec(),
+        ],
+    );
+    let file = ResultsFile::open(&malformed).unwrap();
+    let errors: Vec<String> = file
+        .records()
+        .unwrap()
+        .map(|r| r.unwrap_err().to_string())
+        .collect();
+    assert!(
+        errors[0].contains("message 0 (motor J350W): malformed record"),
+        "{}",
+        errors[0]
+    );
+    assert!(
+        errors[0].contains("apogee_m")
+            || errors[0].contains("lots")
+            || errors[0].contains("invalid type"),
+        "{}",
+        errors[0]
+    );
+    assert!(
+        errors[1].contains("message 1: malformed record"),
+        "{}",
+        errors[1]
+    );
+}
