@@ -417,3 +417,195 @@ fn reader_errors_name_the_file_message_and_motor() {
         errors[1]
     );
 }
+
+// ---- `rocketgram nomograms` ----
+
+fn cli(args: &[&str]) -> (std::process::ExitCode, String) {
+    use clap::Parser;
+    let mut out = Vec::new();
+    let code = rocketgram_cli::run(rocketgram_cli::Cli::parse_from(args), &mut out).unwrap();
+    (code, String::from_utf8(out).unwrap())
+}
+
+fn index_of(path: &Path) -> Value {
+    let index = format!("{}.json", path.display());
+    serde_json::from_slice(&std::fs::read(index).unwrap()).unwrap()
+}
+
+#[test]
+fn cli_nomograms_writes_the_selection_in_catalogue_order() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("n.mcap");
+    let catalog_dir = shared_catalog();
+    let (code, text) = cli(&[
+        "rocketgram",
+        "--catalog",
+        catalog_dir.to_str().unwrap(),
+        "nomograms",
+        "--motor",
+        "J350W",
+        "--motor",
+        "H128W",
+        "--motor",
+        "J350W",
+        "--grid",
+        "16",
+        "--site-altitude",
+        "4600ft",
+        "--apogee-line",
+        "1000m",
+        "--delay-tolerance",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+        "--json-index",
+    ]);
+    assert_eq!(code, std::process::ExitCode::SUCCESS, "{text}");
+    assert!(text.contains("2 of 2 motors done, 0 failed"), "{text}");
+    let records = read_results(&out).unwrap();
+    // Catalogue order (by class: H before J), the duplicate once.
+    let cat = catalog();
+    let pos = |d: &str| {
+        cat.motors()
+            .iter()
+            .position(|m| m.designation == d)
+            .unwrap()
+    };
+    assert!(pos("H128W") < pos("J350W"));
+    let names: Vec<&str> = records
+        .iter()
+        .map(|r| r.motor.designation.as_str())
+        .collect();
+    assert_eq!(names, ["H128W", "J350W"]);
+    for r in &records {
+        assert_eq!(r.options.mass_points, 16);
+        assert_eq!(r.options.k_points, 16);
+        assert_eq!(r.site.altitude_m, 4600.0 * 0.3048);
+        assert_eq!(r.options.delay_tolerance_s, 2.0);
+        assert!(
+            r.nomogram
+                .apogee_lines
+                .iter()
+                .any(|l| l.target == 1000.0 && !l.pieces.is_empty())
+        );
+        for d in &r.nomogram.delay_lines {
+            assert_eq!(d.early_edge.target, d.delay_s - 2.0);
+        }
+    }
+    let index = index_of(&out);
+    assert_eq!(index["motors_done"], 2);
+    assert_eq!(index["motors_failed"], 0);
+    for (i, (entry, r)) in index["motors"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(&records)
+        .enumerate()
+    {
+        assert_eq!(entry["designation"], r.motor.designation.as_str());
+        assert_eq!(entry["status"], "ok");
+        assert_eq!(entry["message_index"], i);
+        assert_eq!(entry["log_time_ns"], i as u64 * 1_000_000_000);
+        assert_eq!(entry["lines"], r.drawn_lines());
+        assert_eq!(
+            entry["worst_rel_deviation"].as_f64().unwrap(),
+            r.worst_rel_deviation
+        );
+    }
+}
+
+#[test]
+fn cli_nomograms_isolates_a_failing_motor_and_exits_non_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    let maker = dir.path().join("cat/Acme");
+    std::fs::create_dir_all(&maker).unwrap();
+    // Accepted by the parser (finite, positive numbers), but 1e300 N on 20 g overflows the
+    // flight: the engine reports a diverged integration.
+    std::fs::write(
+        maker.join("X1e300_1.eng"),
+        "X1e300 29 100 P 0.01 0.02 Acme\n0.0 1e300\n1.0 1e300\n1.1 0\n",
+    )
+    .unwrap();
+    std::fs::write(
+        maker.join("F20_2.eng"),
+        "F20 29 100 4-7 0.03 0.08 Acme\n0.0 20\n1.0 20\n1.1 0\n",
+    )
+    .unwrap();
+    let out = dir.path().join("n.mcap");
+    let cat = dir.path().join("cat");
+    let (code, text) = cli(&[
+        "rocketgram",
+        "--catalog",
+        cat.to_str().unwrap(),
+        "nomograms",
+        "--grid",
+        "8",
+        "--threads",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+        "--json-index",
+    ]);
+    assert_eq!(code, std::process::ExitCode::FAILURE, "{text}");
+    assert!(
+        text.contains("failed: X1e300 (Acme): integration diverged"),
+        "{text}"
+    );
+    assert!(text.contains("1 of 2 motors done, 1 failed"), "{text}");
+    let records = read_results(&out).unwrap();
+    assert_eq!(records.len(), 1);
+    assert_eq!(records[0].motor.designation, "F20");
+    assert_eq!(records[0].motor.delays_s, [4.0, 7.0]);
+    let index = index_of(&out);
+    let motors = index["motors"].as_array().unwrap();
+    let failed = motors
+        .iter()
+        .find(|m| m["designation"] == "X1e300")
+        .unwrap();
+    assert_eq!(failed["status"], "failed");
+    assert!(failed["error"].as_str().unwrap().contains("diverged"));
+    assert!(failed["message_index"].is_null());
+    let ok = motors.iter().find(|m| m["designation"] == "F20").unwrap();
+    assert_eq!(ok["message_index"], 0);
+    // Nothing but the two outputs is left in the output folder.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
+}
+
+#[test]
+fn cli_nomograms_output_does_not_depend_on_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let catalog_dir = shared_catalog();
+    let run = |threads: &str| {
+        let out = dir.path().join(format!("t{threads}.mcap"));
+        let (code, text) = cli(&[
+            "rocketgram",
+            "--catalog",
+            catalog_dir.to_str().unwrap(),
+            "nomograms",
+            "--manufacturer",
+            "Estes",
+            "--class",
+            "A",
+            "--grid",
+            "12",
+            "--threads",
+            threads,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, std::process::ExitCode::SUCCESS, "{text}");
+        std::fs::read(out).unwrap()
+    };
+    let one = run("1");
+    assert_eq!(one, run("3"));
+    let n = catalog()
+        .select(&rocketgram_io::catalog::Filter {
+            manufacturer: Some("Estes".into()),
+            class: Some("A".parse().unwrap()),
+            diameter_mm: None,
+        })
+        .len();
+    assert!(n >= 4, "enough motors to finish out of order: {n}");
+    let path = dir.path().join("t1.mcap");
+    assert_eq!(read_results(&path).unwrap().len(), n);
+}

@@ -31,6 +31,8 @@ pub enum Command {
     Catalog(commands::catalog::CatalogArgs),
     /// Apogee and time to apogee of one rocket on one motor
     Flight(commands::flight::FlightArgs),
+    /// Nomograms of many motors, in parallel, into one results file (MCAP)
+    Nomograms(commands::nomograms::NomogramsArgs),
 }
 
 /// Runs a parsed command line, writing its output to `out`.
@@ -41,5 +43,6 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
     match cli.command {
         Command::Catalog(args) => commands::catalog::run(args, cli.catalog.as_deref(), out),
         Command::Flight(args) => commands::flight::run(&args, cli.catalog.as_deref(), out),
+        Command::Nomograms(args) => commands::nomograms::run(&args, cli.catalog.as_deref(), out),
     }
 }

@@ -536,6 +536,13 @@ impl NomogramWriter {
             .into_inner()
             .into_inner()
             .map_err(|e| io_err(e.into_error()))?;
+        // tempfile creates 0600; a results file is meant to be shared like any output.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            file.set_permissions(std::fs::Permissions::from_mode(0o644))
+                .map_err(io_err)?;
+        }
         file.sync_all().map_err(io_err)?;
         let bytes = file.metadata().map_err(io_err)?.len();
         drop(file);

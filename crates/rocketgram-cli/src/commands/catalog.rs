@@ -72,7 +72,7 @@ pub struct ShowArgs {
     pub json: bool,
 }
 
-fn parse_class(s: &str) -> Result<ImpulseClass, String> {
+pub(crate) fn parse_class(s: &str) -> Result<ImpulseClass, String> {
     s.parse().map_err(|e: rocketgram_core::Error| e.to_string())
 }
 
