@@ -601,7 +601,7 @@ fn cli_nomograms_output_does_not_depend_on_the_thread_count() {
     let n = catalog()
         .select(&rocketgram_io::catalog::Filter {
             manufacturer: Some("Estes".into()),
-            class: Some("A".parse().unwrap()),
+            class: Some("C".parse().unwrap()),
             diameter_mm: None,
         })
         .len();
