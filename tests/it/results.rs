@@ -584,10 +584,8 @@ fn cli_nomograms_output_does_not_depend_on_the_thread_count() {
             "nomograms",
             "--manufacturer",
             "Estes",
-            "--class",
-            "A",
             "--grid",
-            "12",
+            "10",
             "--threads",
             threads,
             "--out",
@@ -601,7 +599,7 @@ fn cli_nomograms_output_does_not_depend_on_the_thread_count() {
     let n = catalog()
         .select(&rocketgram_io::catalog::Filter {
             manufacturer: Some("Estes".into()),
-            class: Some("C".parse().unwrap()),
+            class: None,
             diameter_mm: None,
         })
         .len();
