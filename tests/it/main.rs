@@ -12,6 +12,7 @@ mod fuzz;
 mod nomogram;
 mod parsers;
 mod reference;
+mod results;
 
 use std::path::PathBuf;
 
