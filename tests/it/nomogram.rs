@@ -204,3 +204,27 @@ fn results_are_bit_identical_with_one_and_two_threads() {
     assert!(one == two, "results differ between 1 and 2 threads");
     assert!(!one.apogee_lines.is_empty());
 }
+
+#[test]
+fn short_burning_motors_keep_their_lines_within_fidelity() {
+    // The hardest lines of the AeroTech catalogue: the highest apogee lines of sub-second burns
+    // bend sharply near the best mass in the high-Mach corner (with 40 equally spaced points
+    // their splines missed by up to 13 %; added support points bring them below 1e-3).
+    let cat = Catalog::open(&shared_catalog()).unwrap();
+    let mut worst = 0.0f64;
+    for name in ["H999N", "I1299N", "H669N", "G339N", "K2050ST"] {
+        let m = cat.find(name).unwrap().to_motor();
+        let fm = model(&m);
+        let n = nomogram(&m, &fm, &NomogramOptions::default()).unwrap();
+        for line in n.apogee_lines.iter().chain(&n.apex_time_lines) {
+            check_line(&fm, line, name);
+            worst = worst.max(line.max_rel_deviation());
+        }
+        for d in &n.delay_lines {
+            for line in [&d.center, &d.early_edge, &d.late_edge] {
+                check_line(&fm, line, name);
+            }
+        }
+    }
+    eprintln!("short burns: worst spline deviation {worst:.2e}");
+}

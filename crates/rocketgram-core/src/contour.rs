@@ -35,10 +35,15 @@ pub struct GridValues<'a> {
 /// Settings of the tracer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TraceOptions {
-    /// Support points per piece (at least 2).
+    /// Support points per piece to start with (at least 2), equally spaced by arc length.
     pub support_points: usize,
     /// Relative tolerance of the refined support points, `|f - c| <= tol |c|`.
     pub rel_tol: f64,
+    /// Goal for the spline: where a segment's midpoint deviates more than this (relative),
+    /// a support point is added there and the spline refitted.
+    pub max_rel_deviation: f64,
+    /// Upper bound on the support points of one piece, added points included.
+    pub max_support_points: usize,
 }
 
 impl Default for TraceOptions {
@@ -46,6 +51,9 @@ impl Default for TraceOptions {
         Self {
             support_points: 40,
             rel_tol: 1e-9,
+            // A tenth of the 1e-3 the charts promise, so that rounding in the plot never matters.
+            max_rel_deviation: 1e-4,
+            max_support_points: 640,
         }
     }
 }
@@ -263,16 +271,23 @@ fn refine_along(
         return Some(p);
     }
     let (fwd, back) = (reach_inside(p, dir), reach_inside(p, [-dir[0], -dir[1]]));
+    // Nearest sign change first: start small and double. Where two branches of a line run
+    // close together (the narrow top of an arch), a wide first bracket can hold the other
+    // branch's root and the line would fold back on itself.
+    let opposite = |gv: f64| (gv > 0.0) != (g0 > 0.0);
     let mut reach = first_reach;
     loop {
-        let (lo, hi) = (-reach.min(back), reach.min(fwd));
-        let (glo, ghi) = (g(lo), g(hi));
-        // Prefer the bracket on the side nearer to p's own sign change.
-        if let Some(gh) = ghi.filter(|gh| (*gh > 0.0) != (g0 > 0.0)) {
-            return illinois(&g, 0.0, hi, g0, gh, tol).map(at);
+        let hi = reach.min(fwd);
+        if hi > 0.0 {
+            if let Some(gh) = g(hi).filter(|&gh| opposite(gh)) {
+                return illinois(&g, 0.0, hi, g0, gh, tol).map(at);
+            }
         }
-        if let Some(gl) = glo.filter(|gl| (*gl > 0.0) != (g0 > 0.0)) {
-            return illinois(&g, lo, 0.0, gl, g0, tol).map(at);
+        let lo = -reach.min(back);
+        if lo < 0.0 {
+            if let Some(gl) = g(lo).filter(|&gl| opposite(gl)) {
+                return illinois(&g, lo, 0.0, gl, g0, tol).map(at);
+            }
         }
         if reach >= max_reach || (reach >= fwd && reach >= back) {
             return None;
@@ -323,6 +338,65 @@ fn resample(line: &[Point], n: usize) -> Vec<(Point, Point)> {
     out
 }
 
+/// Fits the spline through `support` and, where a segment's midpoint misses the level by more
+/// than `options.max_rel_deviation`, inserts that midpoint refined onto the level (along the
+/// normal of the segment's chord) and fits again. Sharp bends (near the best mass, in the
+/// high-Mach corner of short-burn motors) get the extra points they need; smooth lines keep
+/// their equal arc-length spacing. Returns the support, the segments and the worst deviation.
+fn fit_adaptively(
+    f: &dyn Fn(f64, f64) -> Option<f64>,
+    target: f64,
+    tol: f64,
+    mut support: Vec<Point>,
+    options: &TraceOptions,
+) -> Result<(Vec<Point>, Vec<Bezier>, f64)> {
+    let deviation = |seg: &Bezier| {
+        let [x, y] = seg.at(0.5);
+        f(x, y).map_or(f64::INFINITY, |v| ((v - target) / target).abs())
+    };
+    loop {
+        let segments = bezier_spline(&support)?;
+        let deviations: Vec<f64> = segments.iter().map(deviation).collect();
+        let worst = deviations.iter().copied().fold(0.0, f64::max);
+        if worst <= options.max_rel_deviation || support.len() >= options.max_support_points {
+            return Ok((support, segments, worst));
+        }
+        let mut refined = Vec::with_capacity(2 * support.len());
+        let mut added = 0;
+        for (i, seg) in segments.iter().enumerate() {
+            refined.push(support[i]);
+            if deviations[i] > options.max_rel_deviation
+                && support.len() + added < options.max_support_points
+            {
+                let (a, b) = (support[i], support[i + 1]);
+                let chord = (b[0] - a[0]).hypot(b[1] - a[1]);
+                let normal = [-(b[1] - a[1]) / chord, (b[0] - a[0]) / chord];
+                // From the curve's midpoint, or the chord's where the curve bulges out of the
+                // chart (a line entering almost parallel to an edge).
+                let bezier_mid = seg.at(0.5);
+                let inside = |p: Point| (0.0..=1.0).contains(&p[0]) && (0.0..=1.0).contains(&p[1]);
+                let mid = if inside(bezier_mid) {
+                    bezier_mid
+                } else {
+                    [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]
+                };
+                if let Some(q) = refine_along(f, target, tol, mid, normal, 0.02 * chord, chord) {
+                    let apart = |p: Point| (q[0] - p[0]).hypot(q[1] - p[1]) > 1e-6 * chord;
+                    if apart(a) && apart(b) {
+                        refined.push(q);
+                        added += 1;
+                    }
+                }
+            }
+        }
+        refined.push(support[support.len() - 1]);
+        if added == 0 {
+            return Ok((support, segments, worst));
+        }
+        support = refined;
+    }
+}
+
 /// Traces the level line `f = target` from grid values, refined on `f` itself.
 ///
 /// `f(x, y)` evaluates the true surface at plot coordinates in the unit square (`None` where it
@@ -349,12 +423,15 @@ pub fn trace_level(
         if line.len() < 2 {
             continue;
         }
+        // The linear interpolant is within a fraction of a cell of the true line, so each seed
+        // searches at most half a cell: a root farther away belongs to another branch (the
+        // narrow top of an arch) and the point is left out; the adaptive fit fills such gaps.
         let mut support: Vec<Point> = Vec::with_capacity(n_support);
         for (k, (p, normal)) in resample(&line, n_support).into_iter().enumerate() {
             let at_end = !closed && (k == 0 || k == n_support - 1);
             let refined = match boundary_direction(p).filter(|_| at_end) {
-                Some(dir) => refine_along(f, target, tol, p, dir, 0.5 * cell, 4.0 * cell),
-                None => refine_along(f, target, tol, p, normal, 0.5 * cell, 4.0 * cell),
+                Some(dir) => refine_along(f, target, tol, p, dir, cell / 16.0, 0.5 * cell),
+                None => refine_along(f, target, tol, p, normal, cell / 16.0, 0.5 * cell),
             };
             if let Some(q) = refined {
                 // Drop points that refined onto (almost) the same spot as their predecessor.
@@ -369,14 +446,8 @@ pub fn trace_level(
         if support.len() < 2 {
             continue;
         }
-        let segments = bezier_spline(&support)?;
-        let max_rel_deviation = segments
-            .iter()
-            .map(|seg| {
-                let [x, y] = seg.at(0.5);
-                f(x, y).map_or(f64::INFINITY, |v| ((v - target) / target).abs())
-            })
-            .fold(0.0, f64::max);
+        let (support, segments, max_rel_deviation) =
+            fit_adaptively(f, target, tol, support, options)?;
         pieces.push(LevelPiece {
             support,
             segments,

@@ -71,16 +71,23 @@ impl Default for NomogramOptions {
     }
 }
 
-/// The default chart ranges for a motor (`physics.md` §5).
+/// The default chart ranges for a motor (`physics.md` §5, with a cap on the mass).
 ///
 /// Mass: from 1.2 times the loaded motor mass (a rocket is a little more than its motor) to the
-/// mass at liftoff thrust-to-weight `F_avg / (m g0) = 3`, widened to at least a factor of 2
-/// for weak motors. `K`: a body of the motor's diameter with `c_w = 0.3`, up to four times that
-/// diameter with `c_w = 1.0`, at the site density.
+/// mass at liftoff thrust-to-weight `F_avg / (m g0) = 3` — but no heavier than the mass the
+/// motor's impulse gives 30 m/s (`I_tot / m`, about 45 m of vacuum apogee): beyond that
+/// nothing flies. The cap matters for short, hard-hitting motors (an H999N would otherwise get
+/// 0.4 to 34 kg with every line squeezed into the first few grid columns); for long burners
+/// like the J350W it changes nothing. At least a factor of 2 in mass is kept.
+/// `K`: a body of the motor's diameter with `c_w = 0.3`, up to four times that diameter with
+/// `c_w = 1.0`, at the site density.
 #[must_use]
 pub fn default_ranges(motor: &Motor, model: &FlightModel) -> ((f64, f64), (f64, f64)) {
+    const MIN_USEFUL_DELTA_V_M_S: f64 = 30.0;
     let m_min = 1.2 * motor.loaded_mass_kg;
-    let m_max = (motor.curve.average_thrust_n() / (3.0 * model.g0_m_s2())).max(2.0 * m_min);
+    let by_thrust = motor.curve.average_thrust_n() / (3.0 * model.g0_m_s2());
+    let by_impulse = motor.curve.total_impulse_ns() / MIN_USEFUL_DELTA_V_M_S;
+    let m_max = by_thrust.min(by_impulse).max(2.0 * m_min);
     let area = std::f64::consts::PI * motor.diameter_m * motor.diameter_m / 4.0;
     let rho = model.site_density_kg_m3();
     ((m_min, m_max), (rho * area * 0.3, rho * 16.0 * area * 1.0))

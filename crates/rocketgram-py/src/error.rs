@@ -294,6 +294,20 @@ impl PyRocketgramError {
                         Args::Os(errno, source.to_string(), path.display().to_string()),
                     )
                 }
+                // A results file that is not ours (or not MCAP) is malformed input, like a bad
+                // motor file: the same exception, with the path.
+                IoE::Results { path, .. } => {
+                    attrs.push((
+                        "path",
+                        path.display()
+                            .to_string()
+                            .into_pyobject(py)?
+                            .into_any()
+                            .unbind(),
+                    ));
+                    attrs.push(("line", None::<usize>.into_pyobject(py)?.into_any().unbind()));
+                    (Class::Catalog, Args::Message(message))
+                }
                 IoE::NoCatalog { searched } => {
                     attrs.push(("path", searched.into_pyobject(py)?.into_any().unbind()));
                     (Class::Catalog, Args::Message(message))
