@@ -8,7 +8,7 @@
 //!    outside the grid's values gives no piece at all.
 //! 2. Each piece gets `support_points` points equally spaced by arc length (so steep parts get as
 //!    many points as flat ones), each refined on the true surface by a bracketing root finder
-//!    (Illinois regula falsi) along the local normal — end points along their chart edge — to
+//!    (regula falsi, Anderson–Björck variant) along the local normal — end points along their chart edge — to
 //!    `|f - c| <= tol |c|`.
 //! 3. A parametric cubic spline through them becomes Bézier segments ([`crate::spline`]); the
 //!    worst relative deviation of the true surface at the segment midpoints is reported.
@@ -202,7 +202,7 @@ impl Marching<'_> {
     }
 }
 
-/// Illinois regula falsi on `[a, b]` with `g(a)`, `g(b)` of opposite signs.
+/// Regula falsi (Anderson–Björck variant) on `[a, b]` with `g(a)`, `g(b)` of opposite signs.
 fn illinois(
     g: &dyn Fn(f64) -> Option<f64>,
     a: f64,
@@ -219,18 +219,23 @@ fn illinois(
         if gx.abs() <= tol || (b - a).abs() <= 1e-15 {
             return Some(x);
         }
+        // Anderson–Björck: when the same end is kept twice, shrink its value by
+        // 1 - g(x)/g(replaced) (halve if that is not positive) instead of Illinois' plain halving;
+        // it keeps the superlinear convergence with fewer surface evaluations.
         if (gx > 0.0) == (gb > 0.0) {
+            let m = 1.0 - gx / gb;
             b = x;
             gb = gx;
             if side == 1 {
-                ga *= 0.5;
+                ga *= if m > 0.0 { m } else { 0.5 };
             }
             side = 1;
         } else {
+            let m = 1.0 - gx / ga;
             a = x;
             ga = gx;
             if side == -1 {
-                gb *= 0.5;
+                gb *= if m > 0.0 { m } else { 0.5 };
             }
             side = -1;
         }

@@ -352,8 +352,8 @@ impl Chart<'_> {
         let mut c = b - inv_phi * (b - a);
         let mut d = a + inv_phi * (b - a);
         let (mut fc, mut fd) = (value(c)?, value(d)?);
-        // The maximum is flat: 1e-8 in plot units is far below what a chart can show.
-        while b - a > 1e-8 {
+        // The maximum is flat: 1e-6 of the mass axis is far below what a chart can show.
+        while b - a > 1e-6 {
             if fc > fd {
                 b = d;
                 d = c;
