@@ -84,6 +84,19 @@ pub enum DataSource {
     Unknown,
 }
 
+impl DataSource {
+    /// The API's spelling: `cert`, `mfr`, `user` (or `unknown`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Cert => "cert",
+            Self::Mfr => "mfr",
+            Self::User => "user",
+            Self::Unknown => "unknown",
+        }
+    }
+}
+
 /// One data file ("simfile") as ThrustCurve.org describes it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "camelCase")]

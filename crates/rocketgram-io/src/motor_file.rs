@@ -29,6 +29,15 @@ pub enum FileFormat {
 }
 
 impl FileFormat {
+    /// The format's usual name: `RASP` or `RockSim` (as ThrustCurve.org spells them).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rasp => "RASP",
+            Self::RockSim => "RockSim",
+        }
+    }
+
     /// The format of a file, from its extension (`.eng`, `.rse`, any case).
     #[must_use]
     pub fn from_path(path: &Path) -> Option<Self> {

@@ -6,29 +6,13 @@ use std::path::PathBuf;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use rocketgram_core::{ImpulseClass, MassCurve, ThrustCurve};
+use rocketgram_io::MotorFile;
 use rocketgram_io::catalog::{Catalog, CatalogCurve, CatalogMotor, Filter};
 use rocketgram_io::fetch::{FetchOptions, FetchReport, fetch_catalog};
 use rocketgram_io::metadata::DataSource;
-use rocketgram_io::{FileFormat, MotorFile};
 
 use crate::arrays::{matrix, vector};
 use crate::error::{PyRocketgramError, invalid};
-
-fn format_name(f: FileFormat) -> &'static str {
-    match f {
-        FileFormat::Rasp => "RASP",
-        FileFormat::RockSim => "RockSim",
-    }
-}
-
-fn source_name(s: DataSource) -> &'static str {
-    match s {
-        DataSource::Cert => "cert",
-        DataSource::Mfr => "mfr",
-        DataSource::User => "user",
-        DataSource::Unknown => "unknown",
-    }
-}
 
 /// One data file of a motor: its thrust curve and where it comes from.
 #[pyclass(module = "rocketgram._core", name = "MotorCurve", frozen)]
@@ -69,8 +53,8 @@ fn curve_of(
 ) -> PyMotorCurve {
     PyMotorCurve {
         path: file.path.display().to_string(),
-        format: format_name(file.format),
-        source: source_name(source),
+        format: file.format.name(),
+        source: source.name(),
         selected,
         impulse_class: file.curve.impulse_class().to_string(),
         warnings,

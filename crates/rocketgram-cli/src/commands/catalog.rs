@@ -10,7 +10,6 @@ use rocketgram_core::{Delays, ImpulseClass};
 use rocketgram_io::catalog::{
     CATALOG_ENV, Catalog, CatalogCurve, CatalogMotor, DIAMETER_TOLERANCE_MM, Filter, locate_catalog,
 };
-use rocketgram_io::metadata::DataSource;
 use rocketgram_io::{FileFormat, WarningKind};
 use serde::Serialize;
 
@@ -316,8 +315,8 @@ fn show_curve(c: &CatalogCurve, out: &mut dyn Write) -> std::io::Result<()> {
         out,
         "  {} {:<7} {:<7} {}",
         if c.selected { "*" } else { " " },
-        format_name(c.format),
-        source_name(c.source),
+        c.format.name(),
+        c.source.name(),
         c.path.display()
     )?;
     writeln!(
@@ -435,22 +434,6 @@ fn describe_delays(d: &Delays) -> String {
             seconds.join(", "),
             if plugged { ", or plugged" } else { "" }
         ),
-    }
-}
-
-fn format_name(f: FileFormat) -> &'static str {
-    match f {
-        FileFormat::Rasp => "RASP",
-        FileFormat::RockSim => "RockSim",
-    }
-}
-
-fn source_name(s: DataSource) -> &'static str {
-    match s {
-        DataSource::Cert => "cert",
-        DataSource::Mfr => "mfr",
-        DataSource::User => "user",
-        DataSource::Unknown => "unknown",
     }
 }
 

@@ -4,45 +4,15 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use rocketgram_core::{
-    Drag, Flight, FlightConfig, FlightModel, FlightStatus, FlightWarning, GravityModel, LaunchSite,
-    Model, Motor, Rocket,
+    Drag, Flight, FlightModel, FlightStatus, FlightWarning, LaunchSite, Model, Motor, Rocket,
 };
 use serde::Serialize;
 
 use super::catalog;
+use super::setup::SetupArgs;
 use crate::units;
-
-/// The model level, as typed on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ModelArg {
-    /// Fehskens–Malewicki closed form: average thrust, mean mass, constant density and gravity
-    Fm,
-    /// The real thrust curve and mass law; constant density and gravity
-    Curve,
-    /// The thrust curve plus the standard atmosphere and inverse-square gravity (default)
-    Atmosphere,
-}
-
-impl From<ModelArg> for Model {
-    fn from(m: ModelArg) -> Self {
-        match m {
-            ModelArg::Fm => Self::Fm,
-            ModelArg::Curve => Self::Curve,
-            ModelArg::Atmosphere => Self::Atmosphere,
-        }
-    }
-}
-
-/// The gravity model, as typed on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum GravityArg {
-    /// g0 everywhere
-    Constant,
-    /// g0 (r0 / (r0 + h))^2
-    InverseSquare,
-}
 
 /// Arguments of `rocketgram flight`.
 #[derive(Debug, Args)]
@@ -70,31 +40,9 @@ pub struct FlightArgs {
     /// Drag parameter K = rho A c_w at the launch site, kg/m (instead of --diameter and --cd)
     #[arg(long, value_name = "K", value_parser = units::number)]
     pub k: Option<f64>,
-    /// Launch-site altitude above sea level: `1400m`, `4600ft` (bare number: m)
-    #[arg(long, value_name = "LENGTH", value_parser = units::length_m, default_value = "0")]
-    pub site_altitude: f64,
-    /// Temperature offset of the day from the standard atmosphere, K
-    #[arg(long, value_name = "KELVIN", value_parser = units::number, default_value = "0")]
-    pub temperature_offset: f64,
-    /// Model level
-    #[arg(long, value_enum, default_value = "atmosphere")]
-    pub model: ModelArg,
-    /// Gravity model (default: inverse-square for `atmosphere`, constant otherwise)
-    #[arg(long, value_enum)]
-    pub gravity: Option<GravityArg>,
-    /// Standard gravity g0, m/s^2
-    #[arg(long = "g", value_name = "G0", value_parser = units::number, default_value = "9.80665")]
-    pub g0: f64,
-    /// Air density for K from --diameter/--cd and for the constant-density models, kg/m^3
-    /// (default: the standard atmosphere at the site)
-    #[arg(long, value_name = "RHO", value_parser = units::number)]
-    pub rho: Option<f64>,
-    /// RK4 steps of the coast phase (default: the engine's, chosen for 1e-7 accuracy)
-    #[arg(long, value_name = "N")]
-    pub steps: Option<u32>,
-    /// RK4 steps on every thrust-curve segment (default: the engine's)
-    #[arg(long, value_name = "N")]
-    pub segment_steps: Option<u32>,
+    /// Site and model.
+    #[command(flatten)]
+    pub setup: SetupArgs,
     /// Also print the sampled trajectory (t, h, v, a, m, Mach)
     #[arg(long)]
     pub trajectory: bool,
@@ -160,26 +108,8 @@ pub fn run(
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
     let motor = motor_of(args, catalog_dir)?;
-    let model: Model = args.model.into();
-    let mut config = FlightConfig::new(model);
-    config.gravity.g0_m_s2 = args.g0;
-    if let Some(g) = args.gravity {
-        config.gravity.model = match g {
-            GravityArg::Constant => GravityModel::Constant,
-            GravityArg::InverseSquare => GravityModel::InverseSquare,
-        };
-    }
-    config.density_kg_m3 = args.rho;
-    if let Some(n) = args.steps {
-        config.steps.coast = n;
-    }
-    if let Some(n) = args.segment_steps {
-        config.steps.per_segment = n;
-    }
-    let site = LaunchSite {
-        altitude_m: args.site_altitude,
-        temperature_offset_k: args.temperature_offset,
-    };
+    let (site, config) = args.setup.site_and_config();
+    let model = config.model;
     let drag = match (args.k, args.diameter, args.cd) {
         (Some(k), _, _) => Drag::K(k),
         (None, Some(diameter_m), Some(c_w)) => Drag::Body { diameter_m, c_w },

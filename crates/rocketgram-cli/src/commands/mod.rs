@@ -4,3 +4,4 @@ pub mod catalog;
 pub mod fetch;
 pub mod flight;
 pub mod nomograms;
+pub mod setup;

@@ -19,14 +19,14 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rocketgram_core::ImpulseClass;
 use rocketgram_core::nomogram::NomogramOptions;
-use rocketgram_core::{FlightConfig, ImpulseClass, LaunchSite};
 use rocketgram_io::catalog::{Catalog, CatalogMotor, Filter};
 use rocketgram_io::results::{NomogramRecord, NomogramWriter, nomogram_record};
 use serde::Serialize;
 
 use super::catalog::{self, parse_class};
-use super::flight::ModelArg;
+use super::setup::SetupArgs;
 use crate::units;
 
 /// Arguments of `rocketgram nomograms`.
@@ -42,15 +42,9 @@ pub struct NomogramsArgs {
     /// Only this impulse class (`A`..`O`, `1/2A`, ...)
     #[arg(long, value_name = "CLASS", value_parser = parse_class, conflicts_with = "motors")]
     pub class: Option<ImpulseClass>,
-    /// Launch-site altitude above sea level: `1400m`, `4600ft` (bare number: m)
-    #[arg(long, value_name = "LENGTH", value_parser = units::length_m, default_value = "0")]
-    pub site_altitude: f64,
-    /// Temperature offset of the day from the standard atmosphere, K
-    #[arg(long, value_name = "KELVIN", value_parser = units::number, default_value = "0")]
-    pub temperature_offset: f64,
-    /// Model level
-    #[arg(long, value_enum, default_value = "atmosphere")]
-    pub model: ModelArg,
+    /// Site and model.
+    #[command(flatten)]
+    pub setup: SetupArgs,
     /// Grid points along each axis (mass and K)
     #[arg(long, value_name = "N", default_value = "64",
           value_parser = clap::value_parser!(u16).range(2..=1024))]
@@ -221,12 +215,8 @@ pub fn run(
             args.delay_tolerance
         );
     }
-    let site = LaunchSite {
-        altitude_m: args.site_altitude,
-        temperature_offset_k: args.temperature_offset,
-    };
+    let (site, config) = args.setup.site_and_config();
     site.validate()?;
-    let config = FlightConfig::new(args.model.into());
     let options = NomogramOptions {
         mass_points: usize::from(args.grid),
         k_points: usize::from(args.grid),
