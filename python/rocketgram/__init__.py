@@ -73,8 +73,12 @@ __all__ = [
     "Trajectory",
     "__version__",
     "flight",
+    "plot",
     "nomogram",
     "read_motor_file",
     "standard_density",
     "surface",
 ]
+
+# The plotting helpers import matplotlib only when called, so this stays cheap.
+from rocketgram import plot  # noqa: E402
