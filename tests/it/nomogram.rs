@@ -85,12 +85,12 @@ fn every_line_of_motors_a_to_o_sits_on_the_true_surface() {
         let n = nomogram(m, &fm, &NomogramOptions::default()).unwrap();
         let what = format!("{} ({})", m.designation, m.manufacturer);
         assert!(
-            n.apogee_lines.len() >= 6,
+            (8..=15).contains(&n.apogee_lines.len()),
             "{what}: {} apogee lines",
             n.apogee_lines.len()
         );
         assert!(
-            n.apex_time_lines.len() >= 6,
+            (8..=15).contains(&n.apex_time_lines.len()),
             "{what}: {} time lines",
             n.apex_time_lines.len()
         );

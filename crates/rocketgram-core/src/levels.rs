@@ -1,10 +1,14 @@
 //! Round target values for level lines: multiples of a 1-2-5 step spanning a surface's range.
+//!
+//! Between 2 and 5 the step 2.5 is also tried (250 m, 25 s): consecutive 1-2-5 steps differ by
+//! up to 2.5x, so a range that needs 16 lines at step 2 would get only 6 at step 5; with 2.5
+//! the finest step within 15 lines always leaves at least 8.
 
 /// The 1-2-5 steps (times a power of ten) in ascending order around `span`.
 fn candidate_steps(span: f64) -> Vec<f64> {
     let decade = span.log10().floor() as i32;
     (decade - 3..=decade + 1)
-        .flat_map(|e| [1.0, 2.0, 5.0].map(|m| m * 10f64.powi(e)))
+        .flat_map(|e| [1.0, 2.0, 2.5, 5.0].map(|m| m * 10f64.powi(e)))
         .collect()
 }
 
@@ -18,17 +22,17 @@ fn multiples(min: f64, max: f64, step: f64) -> Vec<f64> {
         .collect()
 }
 
-/// Round level values strictly inside `(min, max)`: multiples of one 1-2-5 step, as many as
-/// possible without exceeding `max_count`. Consecutive 1-2-5 steps differ by at most 2.5x, so
-/// with `max_count = 15` a range always gets at least 6 lines, and usually 8 or more.
+/// Round level values strictly inside `(min, max)`: multiples of one 1-2-(2.5)-5 step, as many
+/// as possible without exceeding `max_count`. Consecutive steps differ by at most 2x, so with
+/// `max_count = 15` a range gets at least 7 lines, and 8 or more unless the range is tiny
+/// against its round values.
 /// Empty when the range is empty or not finite.
 #[must_use]
 pub fn round_levels(min: f64, max: f64, max_count: usize) -> Vec<f64> {
     if !(min.is_finite() && max.is_finite()) || max <= min {
         return Vec::new();
     }
-    // Ascending steps give descending counts: the finest step within `max_count` wins. A 1-2-5
-    // jump can drop the count below 8; fewer lines beat unevenly spaced ones.
+    // Ascending steps give descending counts: the finest step within `max_count` wins.
     candidate_steps(max - min)
         .into_iter()
         .map(|step| multiples(min, max, step))
@@ -73,7 +77,7 @@ mod tests {
             (12.0, 13.1),
         ] {
             let l = round_levels(lo, hi, 15);
-            assert!((6..=15).contains(&l.len()), "{lo}..{hi}: {l:?}");
+            assert!((8..=15).contains(&l.len()), "{lo}..{hi}: {l:?}");
             assert!(l.iter().all(|&v| v > lo && v < hi));
             assert!(is_125_multiple(&l), "{l:?}");
         }
