@@ -102,6 +102,24 @@ impl Marching<'_> {
         }
     }
 
+    /// Whether the grid's bilinear interpolant rises along `dir` at `p` (None where it cannot
+    /// tell: undefined corners or no slope).
+    fn rising_along(&self, p: Point, dir: Point) -> Option<bool> {
+        let (nx, ny) = (self.grid.nx - 1, self.grid.ny - 1);
+        let (x, y) = (p[0] * nx as f64, p[1] * ny as f64);
+        let (i, j) = (
+            (x.floor() as usize).min(nx - 1),
+            (y.floor() as usize).min(ny - 1),
+        );
+        let (tx, ty) = (x - i as f64, y - j as f64);
+        let (v00, v10) = (self.value(i, j), self.value(i + 1, j));
+        let (v01, v11) = (self.value(i, j + 1), self.value(i + 1, j + 1));
+        let dfdx = ((v10 - v00) * (1.0 - ty) + (v11 - v01) * ty) * nx as f64;
+        let dfdy = ((v01 - v00) * (1.0 - tx) + (v11 - v10) * tx) * ny as f64;
+        let slope = dfdx * dir[0] + dfdy * dir[1];
+        (slope.is_finite() && slope != 0.0).then_some(slope > 0.0)
+    }
+
     /// Where the linear interpolant crosses the target on `edge`, if it does.
     fn crossing(&self, edge: Edge) -> Option<Point> {
         let ((i0, j0), (i1, j1)) = Self::ends(edge);
@@ -256,15 +274,16 @@ fn reach_inside(p: Point, d: Point) -> f64 {
     reach.max(0.0)
 }
 
-/// Refines `p` onto the level `target` along direction `dir` (unit), searching up to `max_reach`.
+/// Refines `p` onto the level `target` along direction `dir` (unit), searching from
+/// `first_reach` out to `max_reach`, the side of the root first when the grid knows it.
 fn refine_along(
     f: &dyn Fn(f64, f64) -> Option<f64>,
     target: f64,
     tol: f64,
     p: Point,
     dir: Point,
-    first_reach: f64,
-    max_reach: f64,
+    (first_reach, max_reach): (f64, f64),
+    rising_along_dir: Option<bool>,
 ) -> Option<Point> {
     let at = |l: f64| [p[0] + l * dir[0], p[1] + l * dir[1]];
     let g = |l: f64| {
@@ -280,18 +299,26 @@ fn refine_along(
     // close together (the narrow top of an arch), a wide first bracket can hold the other
     // branch's root and the line would fold back on itself.
     let opposite = |gv: f64| (gv > 0.0) != (g0 > 0.0);
+    // Where the grid tells which way the surface rises, probe the side of the root first.
+    let backward_first = rising_along_dir.is_some_and(|rising| rising == (g0 > 0.0));
     let mut reach = first_reach;
     loop {
-        let hi = reach.min(fwd);
-        if hi > 0.0 {
-            if let Some(gh) = g(hi).filter(|&gh| opposite(gh)) {
-                return illinois(&g, 0.0, hi, g0, gh, tol).map(at);
+        for side in if backward_first {
+            [-1.0, 1.0]
+        } else {
+            [1.0, -1.0]
+        } {
+            let l = side * reach.min(if side > 0.0 { fwd } else { back });
+            if l == 0.0 {
+                continue;
             }
-        }
-        let lo = -reach.min(back);
-        if lo < 0.0 {
-            if let Some(gl) = g(lo).filter(|&gl| opposite(gl)) {
-                return illinois(&g, lo, 0.0, gl, g0, tol).map(at);
+            if let Some(gl) = g(l).filter(|&gl| opposite(gl)) {
+                let (a, b, ga, gb) = if l > 0.0 {
+                    (0.0, l, g0, gl)
+                } else {
+                    (l, 0.0, gl, g0)
+                };
+                return illinois(&g, a, b, ga, gb, tol).map(at);
             }
         }
         if reach >= max_reach || (reach >= fwd && reach >= back) {
@@ -385,7 +412,9 @@ fn fit_adaptively(
                 } else {
                     [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]
                 };
-                if let Some(q) = refine_along(f, target, tol, mid, normal, 0.02 * chord, chord) {
+                if let Some(q) =
+                    refine_along(f, target, tol, mid, normal, (0.02 * chord, chord), None)
+                {
                     let apart = |p: Point| (q[0] - p[0]).hypot(q[1] - p[1]) > 1e-6 * chord;
                     if apart(a) && apart(b) {
                         refined.push(q);
@@ -435,8 +464,14 @@ pub fn trace_level(
         for (k, (p, normal)) in resample(&line, n_support).into_iter().enumerate() {
             let at_end = !closed && (k == 0 || k == n_support - 1);
             let refined = match boundary_direction(p).filter(|_| at_end) {
-                Some(dir) => refine_along(f, target, tol, p, dir, cell / 16.0, 0.5 * cell),
-                None => refine_along(f, target, tol, p, normal, cell / 16.0, 0.5 * cell),
+                Some(dir) => {
+                    let rising = marching.rising_along(p, dir);
+                    refine_along(f, target, tol, p, dir, (cell / 16.0, 0.5 * cell), rising)
+                }
+                None => {
+                    let rising = marching.rising_along(p, normal);
+                    refine_along(f, target, tol, p, normal, (cell / 16.0, 0.5 * cell), rising)
+                }
             };
             if let Some(q) = refined {
                 // Drop points that refined onto (almost) the same spot as their predecessor.

@@ -337,39 +337,50 @@ impl Chart<'_> {
         })
     }
 
-    /// Golden-section search for the mass maximising `quantity` at plot row `v` between two
-    /// plot abscissae; returns `(mass, value)`.
-    fn best_mass_between(
+    /// The mass maximising `quantity` at plot row `v`, by successive parabolic interpolation
+    /// from a grid triple `(u, f)` with the largest value in the middle (the grid values are the
+    /// true surface, so the first parabola costs nothing); a golden-section step replaces a
+    /// vertex that falls outside the bracket. Returns `(mass, value)`.
+    fn best_mass_from(
         &self,
         quantity: Quantity,
         v: f64,
-        lo: f64,
-        hi: f64,
+        triple: [(f64, f64); 3],
     ) -> Option<(f64, f64)> {
+        // The maximum is flat: 1e-7 of the mass axis is far below what a chart can show.
+        const TOL: f64 = 1e-7;
         let value = |u: f64| self.apex_at(u, v).map(|a| quantity.of(&a));
-        let inv_phi = (5f64.sqrt() - 1.0) / 2.0;
-        let (mut a, mut b) = (lo, hi);
-        let mut c = b - inv_phi * (b - a);
-        let mut d = a + inv_phi * (b - a);
-        let (mut fc, mut fd) = (value(c)?, value(d)?);
-        // The maximum is flat: 1e-6 of the mass axis is far below what a chart can show.
-        while b - a > 1e-6 {
-            if fc > fd {
-                b = d;
-                d = c;
-                fd = fc;
-                c = b - inv_phi * (b - a);
-                fc = value(c)?;
+        let [(mut a, mut fa), (mut b, mut fb), (mut c, mut fc)] = triple;
+        for _ in 0..60 {
+            let (p, q) = ((b - a) * (fb - fc), (b - c) * (fb - fa));
+            let vertex = b - 0.5 * ((b - a) * p - (b - c) * q) / (p - q);
+            let x =
+                if vertex.is_finite() && vertex > a && vertex < c && (vertex - b).abs() > 0.5 * TOL
+                {
+                    vertex
+                } else if b - a > c - b {
+                    b - 0.381_966 * (b - a)
+                } else {
+                    b + 0.381_966 * (c - b)
+                };
+            if (vertex - b).abs() <= TOL || c - a <= TOL {
+                break;
+            }
+            let fx = value(x)?;
+            if fx > fb {
+                if x < b {
+                    (c, fc) = (b, fb);
+                } else {
+                    (a, fa) = (b, fb);
+                }
+                (b, fb) = (x, fx);
+            } else if x < b {
+                (a, fa) = (x, fx);
             } else {
-                a = c;
-                c = d;
-                fc = fd;
-                d = a + inv_phi * (b - a);
-                fd = value(d)?;
+                (c, fc) = (x, fx);
             }
         }
-        let u = 0.5 * (a + b);
-        Some((self.mass.from_plot(u), value(u)?))
+        Some((self.mass.from_plot(b), fb))
     }
 
     fn best_mass(&self, surfaces: &Surfaces, quantity: Quantity) -> BestMass {
@@ -390,7 +401,12 @@ impl Chart<'_> {
                 let step = 1.0 / (nx - 1) as f64;
                 let u = best as f64 * step;
                 let v = j as f64 / (self.k.points - 1) as f64;
-                let (m, value) = self.best_mass_between(quantity, v, u - step, u + step)?;
+                let triple = [
+                    (u - step, row[best - 1]),
+                    (u, row[best]),
+                    (u + step, row[best + 1]),
+                ];
+                let (m, value) = self.best_mass_from(quantity, v, triple)?;
                 Some((self.k.value(j), m, value))
             })
             .collect();
