@@ -11,18 +11,18 @@ use rocketgram_io::eng::{parse_eng, parse_eng_entries};
 use rocketgram_io::rse::parse_rse;
 
 const ENG_SEEDS: [&str; 5] = [
-    include_str!("../fixtures/eng_basic.eng"),
-    include_str!("../fixtures/eng_crlf_no_final_newline.eng"),
-    include_str!("../fixtures/eng_vertical_steps.eng"),
-    include_str!("../fixtures/eng_two_entries.eng"),
-    include_str!("../fixtures/eng_number_forms.eng"),
+    include_str!("fixtures/handmade/eng_basic.eng"),
+    include_str!("fixtures/handmade/eng_crlf_no_final_newline.eng"),
+    include_str!("fixtures/handmade/eng_vertical_steps.eng"),
+    include_str!("fixtures/handmade/eng_two_entries.eng"),
+    include_str!("fixtures/handmade/eng_number_forms.eng"),
 ];
 
 const RSE_SEEDS: [&str; 4] = [
-    include_str!("../fixtures/rse_basic.rse"),
-    include_str!("../fixtures/rse_crlf_order_step.rse"),
-    include_str!("../fixtures/rse_reordered.rse"),
-    include_str!("../fixtures/rse_suspicious.rse"),
+    include_str!("fixtures/handmade/rse_basic.rse"),
+    include_str!("fixtures/handmade/rse_crlf_order_step.rse"),
+    include_str!("fixtures/handmade/rse_reordered.rse"),
+    include_str!("fixtures/handmade/rse_suspicious.rse"),
 ];
 
 const JUNK: [&str; 16] = [

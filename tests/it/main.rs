@@ -24,9 +24,9 @@ pub fn repo_root() -> PathBuf {
         .to_owned()
 }
 
-/// Hand-written fixture files of this repository (`tests/fixtures`).
+/// Hand-written fixture files of this repository (`tests/it/fixtures/handmade`).
 pub fn fixture(name: &str) -> PathBuf {
-    repo_root().join("tests/fixtures").join(name)
+    repo_root().join("tests/it/fixtures/handmade").join(name)
 }
 
 /// The shared real catalogue; panics with instructions when it is missing.
