@@ -227,6 +227,26 @@ fn core_parts(e: &rocketgram_core::Error) -> (Class, Option<&'static str>) {
     }
 }
 
+/// The `path` and `line` attributes of a `CatalogError` (`line` is `None` where the file as a
+/// whole is at fault).
+fn catalog_attrs(
+    py: Python<'_>,
+    path: &std::path::Path,
+    line: Option<usize>,
+) -> PyResult<[(&'static str, Py<PyAny>); 2]> {
+    Ok([
+        (
+            "path",
+            path.display()
+                .to_string()
+                .into_pyobject(py)?
+                .into_any()
+                .unbind(),
+        ),
+        ("line", line.into_pyobject(py)?.into_any().unbind()),
+    ])
+}
+
 impl PyRocketgramError {
     fn to_pyerr(&self, py: Python<'_>) -> PyResult<PyErr> {
         use rocketgram_io::{Error as IoE, Location};
@@ -259,27 +279,11 @@ impl PyRocketgramError {
                         Location::File => None,
                         Location::Line(line) | Location::Element { line, .. } => Some(*line),
                     };
-                    attrs.push((
-                        "path",
-                        path.display()
-                            .to_string()
-                            .into_pyobject(py)?
-                            .into_any()
-                            .unbind(),
-                    ));
-                    attrs.push(("line", line.into_pyobject(py)?.into_any().unbind()));
+                    attrs.extend(catalog_attrs(py, path, line)?);
                     (Class::Catalog, Args::Message(message))
                 }
                 IoE::Json { path, source } => {
-                    attrs.push((
-                        "path",
-                        path.display()
-                            .to_string()
-                            .into_pyobject(py)?
-                            .into_any()
-                            .unbind(),
-                    ));
-                    attrs.push(("line", source.line().into_pyobject(py)?.into_any().unbind()));
+                    attrs.extend(catalog_attrs(py, path, Some(source.line()))?);
                     (Class::Catalog, Args::Message(message))
                 }
                 IoE::Io { path, source } => {
@@ -297,15 +301,7 @@ impl PyRocketgramError {
                 // A results file that is not ours (or not MCAP) is malformed input, like a bad
                 // motor file: the same exception, with the path.
                 IoE::Results { path, .. } => {
-                    attrs.push((
-                        "path",
-                        path.display()
-                            .to_string()
-                            .into_pyobject(py)?
-                            .into_any()
-                            .unbind(),
-                    ));
-                    attrs.push(("line", None::<usize>.into_pyobject(py)?.into_any().unbind()));
+                    attrs.extend(catalog_attrs(py, path, None)?);
                     (Class::Catalog, Args::Message(message))
                 }
                 IoE::NoCatalog { searched } => {

@@ -99,10 +99,8 @@ pub fn run(
 pub fn open(catalog: Option<&Path>) -> anyhow::Result<Catalog> {
     let cwd = std::env::current_dir().context("cannot read the working directory")?;
     let env = std::env::var_os(CATALOG_ENV);
-    // The io errors already say everything in one line; `{:#}` would repeat their source.
-    let one_line = |e: rocketgram_io::Error| anyhow::anyhow!("{e}");
-    let dir: PathBuf = locate_catalog(catalog, env.as_deref(), &cwd).map_err(one_line)?;
-    Catalog::open(&dir).map_err(one_line)
+    let dir: PathBuf = locate_catalog(catalog, env.as_deref(), &cwd)?;
+    Ok(Catalog::open(&dir)?)
 }
 
 /// One line of `catalog list`.

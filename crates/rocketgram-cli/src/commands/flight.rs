@@ -54,7 +54,7 @@ pub struct FlightArgs {
 /// The motor from `--motor-file` or the catalogue.
 fn motor_of(args: &FlightArgs, catalog_dir: Option<&Path>) -> anyhow::Result<Motor> {
     if let Some(path) = &args.motor_file {
-        let file = rocketgram_io::read_motor_file(path).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let file = rocketgram_io::read_motor_file(path)?;
         let name = file.name.clone();
         let manufacturer = file.manufacturer.clone();
         return Ok(file.to_motor(&name, &manufacturer));
@@ -62,7 +62,7 @@ fn motor_of(args: &FlightArgs, catalog_dir: Option<&Path>) -> anyhow::Result<Mot
     let name = args.motor.as_deref().unwrap_or_default();
     let cat = catalog::open(catalog_dir)?;
     let found = cat.find_in(name, args.manufacturer.as_deref());
-    Ok(found.map_err(|e| anyhow::anyhow!("{e}"))?.to_motor())
+    Ok(found?.to_motor())
 }
 
 /// What `--json` prints.

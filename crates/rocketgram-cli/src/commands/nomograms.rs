@@ -122,9 +122,7 @@ fn selection<'a>(cat: &'a Catalog, args: &NomogramsArgs) -> anyhow::Result<Vec<&
     }
     let mut positions = Vec::new();
     for name in &args.motors {
-        let m = cat
-            .find_in(name, args.manufacturer.as_deref())
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        let m = cat.find_in(name, args.manufacturer.as_deref())?;
         positions.extend(all.iter().position(|x| std::ptr::eq(x, m)));
     }
     positions.sort_unstable();
@@ -236,7 +234,7 @@ pub fn run(
     let window = window(threads);
 
     let start = Instant::now();
-    let mut writer = NomogramWriter::create(&args.out).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut writer = NomogramWriter::create(&args.out)?;
     let bar = progress(total);
     let dispatch = Dispatch {
         state: Mutex::new((0, 0)),
@@ -322,7 +320,7 @@ pub fn run(
     let entries: Vec<IndexEntry> = entries.into_iter().flatten().collect();
     let failed: Vec<&IndexEntry> = entries.iter().filter(|e| e.status != "ok").collect();
     let done = entries.len() - failed.len();
-    let written = writer.finish().map_err(|e| anyhow::anyhow!("{e}"))?;
+    let written = writer.finish()?;
     let elapsed = start.elapsed();
     if args.json_index {
         let index_path = PathBuf::from(format!("{}.json", args.out.display()));
@@ -336,8 +334,7 @@ pub fn run(
         };
         let mut json = serde_json::to_vec_pretty(&index)?;
         json.push(b'\n');
-        rocketgram_io::atomic::write_atomic(&index_path, &json)
-            .map_err(|e| anyhow::anyhow!("{e}"))?;
+        rocketgram_io::atomic::write_atomic(&index_path, &json)?;
     }
 
     for e in &failed {
