@@ -17,6 +17,7 @@ from rocketgram._core import (
     FLAG_HIGH_MACH,
     FLAG_LOW_THRUST_TO_WEIGHT,
     FLAG_NO_LIFTOFF,
+    BatchReport,
     BestMass,
     Catalog,
     DelayLine,
@@ -35,6 +36,7 @@ from rocketgram._core import (
     read_motor_file,
     standard_density,
     surface,
+    write_nomograms,
 )
 from rocketgram.exceptions import (
     CatalogError,
@@ -51,6 +53,7 @@ __all__ = [
     "FLAG_HIGH_MACH",
     "FLAG_LOW_THRUST_TO_WEIGHT",
     "FLAG_NO_LIFTOFF",
+    "BatchReport",
     "BestMass",
     "Catalog",
     "CatalogError",
@@ -78,6 +81,7 @@ __all__ = [
     "read_motor_file",
     "standard_density",
     "surface",
+    "write_nomograms",
 ]
 
 # The plotting helpers import matplotlib only when called, so this stays cheap.

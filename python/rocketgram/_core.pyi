@@ -1,7 +1,7 @@
 # Hand-written stubs of the compiled module (crates/rocketgram-py); checked against it by
 # `python -m mypy.stubtest rocketgram._core` in tests/run.
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Literal, final
 
 import numpy as np
@@ -16,6 +16,7 @@ _Gravity = Literal["constant", "inverse_square"]
 _Scale = Literal["log", "linear"]
 
 __all__ = [
+    "BatchReport",
     "BestMass",
     "Catalog",
     "CatalogError",
@@ -45,6 +46,7 @@ __all__ = [
     "read_motor_file",
     "standard_density",
     "surface",
+    "write_nomograms",
 ]
 
 __version__: str
@@ -402,3 +404,40 @@ def nomogram(
 def standard_density(
     altitude_m: Sequence[float] | _Float1, *, temperature_offset: float = 0.0
 ) -> _Float1: ...
+
+@final
+class BatchReport:
+    @property
+    def path(self) -> str: ...
+    @property
+    def total(self) -> int: ...
+    @property
+    def done(self) -> int: ...
+    @property
+    def failed(self) -> list[tuple[str, str, str]]: ...
+    @property
+    def threads(self) -> int: ...
+    @property
+    def elapsed_s(self) -> float: ...
+    @property
+    def bytes(self) -> int: ...
+
+def write_nomograms(
+    catalog: Catalog,
+    path: _Path,
+    *,
+    motors: Sequence[str] = ...,
+    manufacturer: str | None = None,
+    impulse_class: str | None = None,
+    grid: int = 64,
+    threads: int | None = None,
+    extra_apogee: Sequence[float] = ...,
+    delay_tolerance: float = 1.0,
+    site_altitude: float = 0.0,
+    model: _Model = ...,
+    temperature_offset: float = 0.0,
+    g0: float = ...,
+    gravity: _Gravity | None = None,
+    rho: float | None = None,
+    progress: Callable[[int, int, str, str | None], object] | None = None,
+) -> BatchReport: ...

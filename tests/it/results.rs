@@ -607,3 +607,49 @@ fn cli_nomograms_output_does_not_depend_on_the_thread_count() {
     let path = dir.path().join("t1.mcap");
     assert_eq!(read_results(&path).unwrap().len(), n);
 }
+
+#[test]
+fn a_batch_stopped_by_its_callback_writes_no_file_and_says_how_far_it_got() {
+    use rocketgram_io::batch::{BatchSetup, write_nomograms};
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("stopped.mcap");
+    let setup = BatchSetup {
+        site: LaunchSite::default(),
+        config: FlightConfig::default(),
+        options: NomogramOptions {
+            mass_points: 8,
+            k_points: 8,
+            ..NomogramOptions::default()
+        },
+        threads: Some(2),
+    };
+    let mut seen = Vec::new();
+    let err = write_nomograms(&motors(), &setup, &out, &mut |i, result| {
+        assert!(result.is_ok(), "{result:?}");
+        seen.push(i);
+        if i == 1 {
+            std::ops::ControlFlow::Break(())
+        } else {
+            std::ops::ControlFlow::Continue(())
+        }
+    })
+    .unwrap_err();
+    assert_eq!(
+        seen,
+        [0, 1],
+        "called in order, and not again after the stop"
+    );
+    assert!(
+        matches!(
+            err,
+            rocketgram_io::Error::Cancelled {
+                done: 2,
+                total: 3,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(err.to_string().contains("stopped.mcap"), "{err}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}

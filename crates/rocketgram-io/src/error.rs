@@ -98,6 +98,19 @@ pub enum Error {
         /// What is wrong.
         reason: String,
     },
+    /// The worker threads of a batch run could not be started.
+    #[error("cannot start the worker threads: {0}")]
+    Threads(String),
+    /// A batch run was stopped before the end; its results file was not written.
+    #[error("{}: not written, the run was stopped after {done} of {total} motors", path.display())]
+    Cancelled {
+        /// The results file that was not written.
+        path: PathBuf,
+        /// Motors finished before the stop.
+        done: usize,
+        /// Motors in the run.
+        total: usize,
+    },
     /// The core rejected a value.
     #[error(transparent)]
     Core(#[from] rocketgram_core::Error),

@@ -16,6 +16,7 @@
 #![warn(missing_docs)]
 
 pub mod atomic;
+pub mod batch;
 pub mod catalog;
 pub mod checks;
 mod curve;

@@ -309,6 +309,9 @@ impl PyRocketgramError {
                     (Class::Catalog, Args::Message(message))
                 }
                 IoE::MotorLookup(_) => (Class::MotorLookup, Args::Message(message)),
+                // Not the caller's input: the machine (threads) or a stop the binding turns back
+                // into the Python exception that caused it.
+                IoE::Threads(_) | IoE::Cancelled { .. } => (Class::Base, Args::Message(message)),
                 IoE::Http { url, .. } => {
                     attrs.push(("url", url.into_pyobject(py)?.into_any().unbind()));
                     (Class::Download, Args::Message(message))

@@ -6,6 +6,7 @@
 //! `python/rocketgram`; the exception hierarchy in [`error`].
 
 mod arrays;
+mod batch;
 mod config;
 mod error;
 mod flight;
@@ -17,6 +18,8 @@ use pyo3::prelude::*;
 /// The compiled part of rocketgram (use the `rocketgram` package, which re-exports it).
 #[pymodule]
 mod _core {
+    #[pymodule_export]
+    use super::batch::{PyBatchReport, write_nomograms};
     #[pymodule_export]
     use super::flight::{PyFlightResult, PyTrajectory, flight, standard_density};
     #[pymodule_export]

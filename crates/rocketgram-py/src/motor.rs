@@ -340,7 +340,7 @@ pub fn read_motor_file(py: Python<'_>, path: PathBuf) -> PyResult<PyMotor> {
 /// Open one with :meth:`Catalog.open`; download one with :meth:`Catalog.fetch`.
 #[pyclass(module = "rocketgram._core", name = "Catalog", frozen)]
 pub struct PyCatalog {
-    inner: Catalog,
+    pub(crate) inner: Catalog,
 }
 
 /// What a download did.
@@ -542,15 +542,9 @@ impl PyCatalog {
             .transpose()
             .map_err(PyRocketgramError::from)?;
         if let Some(m) = &manufacturer {
-            if self.inner.by_manufacturer(m).is_empty() {
-                return Err(
-                    PyRocketgramError::Io(rocketgram_io::Error::MotorLookup(format!(
-                        "no manufacturer `{m}` in the catalogue; known: {}",
-                        self.inner.manufacturer_names().join(", ")
-                    )))
-                    .into(),
-                );
-            }
+            self.inner
+                .check_manufacturer(m)
+                .map_err(PyRocketgramError::from)?;
         }
         let filter = Filter {
             manufacturer,

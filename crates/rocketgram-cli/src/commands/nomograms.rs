@@ -1,28 +1,19 @@
 //! `rocketgram nomograms`: the nomograms of a selection of catalogue motors, computed in
-//! parallel and streamed into one results file (`rocketgram_io::results`).
-//!
-//! Motors are handed out in catalogue order to as many feeder threads as the pool has threads;
-//! each feeder runs one nomogram at a time on the rayon pool (whose threads also share the work
-//! inside each nomogram). Results go to this thread, which writes them in catalogue order. A
-//! feeder does not start a motor more than [`window`] places ahead of the last one written, so
-//! at most that many finished nomograms wait in memory, whatever the catalogue size.
+//! parallel and streamed into one results file (`rocketgram_io::batch`), with a progress bar and
+//! an optional JSON index of what became of each motor.
 
-use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};
-use std::panic::AssertUnwindSafe;
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Condvar, Mutex, mpsc};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use anyhow::Context;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rocketgram_core::ImpulseClass;
 use rocketgram_core::nomogram::NomogramOptions;
-use rocketgram_io::catalog::{Catalog, CatalogMotor, Filter};
-use rocketgram_io::results::{NomogramRecord, NomogramWriter, nomogram_record};
+use rocketgram_io::batch::{BatchSetup, MotorResult, write_nomograms};
+use rocketgram_io::catalog::{CatalogMotor, Filter};
 use serde::Serialize;
 
 use super::catalog::{self, parse_class};
@@ -92,44 +83,6 @@ struct Index<'a> {
     motors: &'a [IndexEntry],
 }
 
-/// How many places ahead of the last written motor a feeder may start one.
-fn window(threads: usize) -> usize {
-    4 * threads + 4
-}
-
-/// The motors to compute, in catalogue order, without duplicates.
-fn selection<'a>(cat: &'a Catalog, args: &NomogramsArgs) -> anyhow::Result<Vec<&'a CatalogMotor>> {
-    let all = cat.motors();
-    if args.motors.is_empty() {
-        if let Some(m) = &args.manufacturer {
-            if cat.by_manufacturer(m).is_empty() {
-                anyhow::bail!(
-                    "no manufacturer `{m}` in the catalogue; known: {}",
-                    cat.manufacturer_names().join(", ")
-                );
-            }
-        }
-        let filter = Filter {
-            manufacturer: args.manufacturer.clone(),
-            class: args.class,
-            diameter_mm: None,
-        };
-        let chosen = cat.select(&filter);
-        if chosen.is_empty() {
-            anyhow::bail!("no motor in the catalogue matches the selection");
-        }
-        return Ok(chosen);
-    }
-    let mut positions = Vec::new();
-    for name in &args.motors {
-        let m = cat.find_in(name, args.manufacturer.as_deref())?;
-        positions.extend(all.iter().position(|x| std::ptr::eq(x, m)));
-    }
-    positions.sort_unstable();
-    positions.dedup();
-    Ok(positions.iter().map(|&i| &all[i]).collect())
-}
-
 /// The progress bar on stderr, hidden when stderr is not a terminal.
 fn progress(total: usize) -> ProgressBar {
     let target = if std::io::stderr().is_terminal() {
@@ -147,52 +100,30 @@ fn progress(total: usize) -> ProgressBar {
     bar
 }
 
-/// Text of a panic payload.
-fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| (*s).to_owned())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".to_owned())
-}
-
-/// What a feeder hands back for motor `i`.
-type Outcome = (usize, Result<NomogramRecord, String>);
-
-/// Shared progress of the feeders: next motor to start, motors written.
-struct Dispatch {
-    state: Mutex<(usize, usize)>,
-    written_cv: Condvar,
-    stop: AtomicBool,
-}
-
-impl Dispatch {
-    /// The next motor to start, waiting while it would be too far ahead; `None` when done.
-    fn take(&self, total: usize, window: usize) -> Option<usize> {
-        let mut s = self.state.lock().ok()?;
-        loop {
-            if self.stop.load(Ordering::Relaxed) || s.0 >= total {
-                return None;
-            }
-            if s.0 < s.1 + window {
-                s.0 += 1;
-                return Some(s.0 - 1);
-            }
-            s = self.written_cv.wait(s).ok()?;
+/// The `<out>.json` entry of a motor.
+fn index_entry(motor: &CatalogMotor, result: &MotorResult) -> IndexEntry {
+    let mut entry = IndexEntry {
+        designation: motor.designation.clone(),
+        manufacturer: motor.manufacturer.clone(),
+        motor_id: motor.motor_id.clone(),
+        status: "failed",
+        message_index: None,
+        log_time_ns: None,
+        error: None,
+        lines: 0,
+        worst_rel_deviation: None,
+    };
+    match result {
+        Ok(w) => {
+            entry.status = "ok";
+            entry.message_index = Some(w.message.index);
+            entry.log_time_ns = Some(w.message.log_time_ns);
+            entry.lines = w.drawn_lines;
+            entry.worst_rel_deviation = Some(w.worst_rel_deviation);
         }
+        Err(e) => entry.error = Some(e.clone()),
     }
-
-    fn wrote(&self) {
-        if let Ok(mut s) = self.state.lock() {
-            s.1 += 1;
-        }
-        self.written_cv.notify_all();
-    }
-
-    fn stop(&self) {
-        self.stop.store(true, Ordering::Relaxed);
-        self.written_cv.notify_all();
-    }
+    entry
 }
 
 /// Runs `rocketgram nomograms`.
@@ -223,105 +154,43 @@ pub fn run(
         ..NomogramOptions::default()
     };
     let cat = catalog::open(catalog_dir)?;
-    let motors = selection(&cat, args)?;
-    let total = motors.len();
-    let mut builder = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = args.threads {
-        builder = builder.num_threads(usize::from(n));
-    }
-    let pool = builder.build().context("cannot start the worker threads")?;
-    let threads = pool.current_num_threads();
-    let window = window(threads);
-
-    let start = Instant::now();
-    let mut writer = NomogramWriter::create(&args.out)?;
-    let bar = progress(total);
-    let dispatch = Dispatch {
-        state: Mutex::new((0, 0)),
-        written_cv: Condvar::new(),
-        stop: AtomicBool::new(false),
+    let filter = Filter {
+        manufacturer: args.manufacturer.clone(),
+        class: args.class,
+        diameter_mm: None,
     };
-    let mut entries: Vec<Option<IndexEntry>> = vec![None; total];
-    let (tx, rx) = mpsc::channel::<Outcome>();
+    let motors = cat.selection(&args.motors, &filter)?;
+    let total = motors.len();
+    let setup = BatchSetup {
+        site,
+        config,
+        options,
+        threads: args.threads.map(usize::from),
+    };
 
-    std::thread::scope(|scope| {
-        for _ in 0..threads {
-            let tx = tx.clone();
-            let (dispatch, pool, motors) = (&dispatch, &pool, &motors);
-            let (site, config, options) = (&site, &config, &options);
-            scope.spawn(move || {
-                while let Some(i) = dispatch.take(total, window) {
-                    let motor = motors[i];
-                    let result = pool.install(|| {
-                        std::panic::catch_unwind(AssertUnwindSafe(|| {
-                            nomogram_record(motor, site, config, options)
-                        }))
-                    });
-                    let outcome = match result {
-                        Ok(Ok(record)) => Ok(record),
-                        Ok(Err(e)) => Err(e.to_string()),
-                        Err(panic) => Err(format!("internal error: {}", panic_text(&*panic))),
-                    };
-                    if tx.send((i, outcome)).is_err() {
-                        return;
-                    }
-                }
-            });
+    let bar = progress(total);
+    let report = write_nomograms(&motors, &setup, &args.out, &mut |i, result| {
+        if let Err(e) = result {
+            let m = motors[i];
+            bar.println(format!(
+                "failed: {} ({}): {e}",
+                m.designation, m.manufacturer
+            ));
         }
-        drop(tx);
-
-        // Write in catalogue order; `pending` holds at most `window` finished motors.
-        let mut pending: BTreeMap<usize, Result<NomogramRecord, String>> = BTreeMap::new();
-        let mut next = 0;
-        for (i, outcome) in &rx {
-            pending.insert(i, outcome);
-            while let Some(outcome) = pending.remove(&next) {
-                let motor = motors[next];
-                let mut entry = IndexEntry {
-                    designation: motor.designation.clone(),
-                    manufacturer: motor.manufacturer.clone(),
-                    motor_id: motor.motor_id.clone(),
-                    status: "failed",
-                    message_index: None,
-                    log_time_ns: None,
-                    error: None,
-                    lines: 0,
-                    worst_rel_deviation: None,
-                };
-                match outcome.and_then(|r| {
-                    let at = writer.write(&r).map_err(|e| e.to_string())?;
-                    Ok((r, at))
-                }) {
-                    Ok((record, at)) => {
-                        entry.status = "ok";
-                        entry.message_index = Some(at.index);
-                        entry.log_time_ns = Some(at.log_time_ns);
-                        entry.lines = record.drawn_lines();
-                        entry.worst_rel_deviation = Some(record.worst_rel_deviation);
-                    }
-                    Err(e) => {
-                        bar.println(format!(
-                            "failed: {} ({}): {e}",
-                            motor.designation, motor.manufacturer
-                        ));
-                        entry.error = Some(e);
-                    }
-                }
-                entries[next] = Some(entry);
-                next += 1;
-                dispatch.wrote();
-                bar.inc(1);
-            }
-        }
-        dispatch.stop();
+        bar.inc(1);
+        ControlFlow::Continue(())
     });
     bar.finish_and_clear();
+    let report = report?;
+    let entries: Vec<IndexEntry> = motors
+        .iter()
+        .zip(&report.results)
+        .map(|(motor, result)| index_entry(motor, result))
+        .collect();
 
-    let entries: Vec<IndexEntry> = entries.into_iter().flatten().collect();
     let failed: Vec<&IndexEntry> = entries.iter().filter(|e| e.status != "ok").collect();
     let done = entries.len() - failed.len();
-    let written = writer.finish()?;
-    let elapsed = start.elapsed();
+    let (written, elapsed, threads) = (&report.file, report.elapsed, report.threads);
     if args.json_index {
         let index_path = PathBuf::from(format!("{}.json", args.out.display()));
         let index = Index {

@@ -175,10 +175,7 @@ impl Catalog {
             Some(m) => {
                 let pool = self.by_manufacturer(m);
                 if pool.is_empty() {
-                    return Err(Error::MotorLookup(format!(
-                        "no manufacturer `{m}` in the catalogue; known: {}",
-                        self.manufacturer_names().join(", ")
-                    )));
+                    return Err(self.no_manufacturer(m));
                 }
                 pool
             }
@@ -201,6 +198,57 @@ impl Catalog {
             }
         }
         Err(not_found(query, &q, &pool, manufacturer))
+    }
+
+    /// The motors of a batch run, in catalogue order without duplicates: each of `names` (looked
+    /// up as [`Catalog::find_in`] does, among `filter.manufacturer`'s motors if given), or, when
+    /// `names` is empty, every motor passing `filter`.
+    ///
+    /// # Errors
+    /// [`Error::MotorLookup`]: a name that matches nothing or several motors, an unknown
+    /// manufacturer, or a filter that no motor passes.
+    pub fn selection(&self, names: &[String], filter: &Filter) -> Result<Vec<&CatalogMotor>> {
+        let manufacturer = filter.manufacturer.as_deref();
+        if names.is_empty() {
+            if let Some(m) = manufacturer {
+                self.check_manufacturer(m)?;
+            }
+            let chosen = self.select(filter);
+            if chosen.is_empty() {
+                return Err(Error::MotorLookup(
+                    "no motor in the catalogue matches the selection".to_owned(),
+                ));
+            }
+            return Ok(chosen);
+        }
+        let mut positions = Vec::with_capacity(names.len());
+        for name in names {
+            let m = self.find_in(name, manufacturer)?;
+            positions.extend(self.motors.iter().position(|x| std::ptr::eq(x, m)));
+        }
+        positions.sort_unstable();
+        positions.dedup();
+        Ok(positions.iter().map(|&i| &self.motors[i]).collect())
+    }
+
+    /// Whether the catalogue has motors of `manufacturer` (name, abbreviation or folder).
+    ///
+    /// # Errors
+    /// [`Error::MotorLookup`] naming the manufacturers it does have.
+    pub fn check_manufacturer(&self, manufacturer: &str) -> Result<()> {
+        if self.by_manufacturer(manufacturer).is_empty() {
+            Err(self.no_manufacturer(manufacturer))
+        } else {
+            Ok(())
+        }
+    }
+
+    /// The lookup error for a manufacturer the catalogue does not have.
+    fn no_manufacturer(&self, given: &str) -> Error {
+        Error::MotorLookup(format!(
+            "no manufacturer `{given}` in the catalogue; known: {}",
+            self.manufacturer_names().join(", ")
+        ))
     }
 
     /// Display names of all manufacturers, sorted.

@@ -1,0 +1,234 @@
+//! Nomograms of many catalogue motors, computed in parallel and streamed into one results file.
+//! The CLI (`rocketgram nomograms`) and the Python package (`Catalog.write_nomograms`) both run
+//! this, so a catalogue run behaves the same from either side.
+//!
+//! Motors are handed out in catalogue order to as many feeder threads as the pool has threads;
+//! each feeder runs one nomogram at a time on the rayon pool (whose threads also share the work
+//! inside each nomogram). Results come back to the calling thread, which writes them in the
+//! order given. A feeder does not start a motor more than [`window`] places ahead of the last one
+//! written, so at most that many finished nomograms wait in memory, whatever the catalogue size.
+//! The output does not depend on the number of threads.
+
+use std::collections::BTreeMap;
+use std::ops::ControlFlow;
+use std::panic::AssertUnwindSafe;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Condvar, Mutex, mpsc};
+use std::time::{Duration, Instant};
+
+use rocketgram_core::nomogram::NomogramOptions;
+use rocketgram_core::{FlightConfig, LaunchSite};
+
+use crate::catalog::CatalogMotor;
+use crate::error::{Error, Result};
+use crate::results::{
+    NomogramRecord, NomogramWriter, WrittenFile, WrittenMessage, nomogram_record,
+};
+
+/// How every motor of a batch is computed.
+#[derive(Debug, Clone)]
+pub struct BatchSetup {
+    /// The launch site.
+    pub site: LaunchSite,
+    /// The flight model.
+    pub config: FlightConfig,
+    /// Grid, lines, delay bands.
+    pub options: NomogramOptions,
+    /// Worker threads; `None`: every core.
+    pub threads: Option<usize>,
+}
+
+/// A motor's nomogram, written.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WrittenNomogram {
+    /// Where it went in the file.
+    pub message: WrittenMessage,
+    /// Level and delay lines drawn.
+    pub drawn_lines: usize,
+    /// The worst relative deviation of a drawn line from its level (the fidelity check).
+    pub worst_rel_deviation: f64,
+}
+
+/// What became of one motor: written, or why not (the run goes on either way).
+pub type MotorResult = std::result::Result<WrittenNomogram, String>;
+
+/// A finished batch.
+#[derive(Debug, Clone)]
+pub struct BatchReport {
+    /// One result per motor, in the order the motors were given.
+    pub results: Vec<MotorResult>,
+    /// The results file.
+    pub file: WrittenFile,
+    /// Worker threads used.
+    pub threads: usize,
+    /// Wall time of the whole run.
+    pub elapsed: Duration,
+}
+
+impl BatchReport {
+    /// Motors whose nomogram failed.
+    pub fn failed(&self) -> usize {
+        self.results.iter().filter(|r| r.is_err()).count()
+    }
+}
+
+/// Computes the nomograms of `motors` and writes them, in the given order, to the results file
+/// `out` (replaced atomically when the run finishes).
+///
+/// `on_motor(i, result)` is called on the calling thread as soon as motor `i` is written or has
+/// failed, in order; returning [`ControlFlow::Break`] stops the run (e.g. Ctrl-C) with
+/// [`Error::Cancelled`] and leaves `out` untouched.
+///
+/// # Errors
+/// Worker threads that cannot start, a results file that cannot be written, a cancelled run.
+/// A motor whose nomogram fails (or panics) is reported through its result and the run goes on.
+pub fn write_nomograms(
+    motors: &[&CatalogMotor],
+    setup: &BatchSetup,
+    out: &Path,
+    on_motor: &mut dyn FnMut(usize, &MotorResult) -> ControlFlow<()>,
+) -> Result<BatchReport> {
+    setup.site.validate()?;
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = setup.threads {
+        builder = builder.num_threads(n);
+    }
+    let pool = builder.build().map_err(|e| Error::Threads(e.to_string()))?;
+    let threads = pool.current_num_threads();
+    let window = window(threads);
+    let total = motors.len();
+
+    let start = Instant::now();
+    let mut writer = NomogramWriter::create(out)?;
+    let dispatch = Dispatch {
+        state: Mutex::new((0, 0)),
+        written_cv: Condvar::new(),
+        stop: AtomicBool::new(false),
+    };
+    let mut results: Vec<MotorResult> = Vec::with_capacity(total);
+    let mut cancelled = false;
+    let (tx, rx) = mpsc::channel::<(usize, std::result::Result<NomogramRecord, String>)>();
+
+    std::thread::scope(|scope| -> Result<()> {
+        for _ in 0..threads {
+            let tx = tx.clone();
+            let (dispatch, pool) = (&dispatch, &pool);
+            scope.spawn(move || {
+                while let Some(i) = dispatch.take(total, window) {
+                    let result = pool.install(|| {
+                        std::panic::catch_unwind(AssertUnwindSafe(|| {
+                            nomogram_record(motors[i], &setup.site, &setup.config, &setup.options)
+                        }))
+                    });
+                    let outcome = match result {
+                        Ok(Ok(record)) => Ok(record),
+                        Ok(Err(e)) => Err(e.to_string()),
+                        Err(panic) => Err(format!("internal error: {}", panic_text(&*panic))),
+                    };
+                    if tx.send((i, outcome)).is_err() {
+                        return;
+                    }
+                }
+            });
+        }
+        drop(tx);
+
+        // Write in the given order; `pending` holds at most `window` finished motors.
+        let mut pending = BTreeMap::new();
+        for (i, outcome) in &rx {
+            pending.insert(i, outcome);
+            while let Some(outcome) = pending.remove(&results.len()) {
+                let result = match outcome {
+                    Ok(record) => match writer.write(&record) {
+                        Ok(message) => Ok(WrittenNomogram {
+                            message,
+                            drawn_lines: record.drawn_lines(),
+                            worst_rel_deviation: record.worst_rel_deviation,
+                        }),
+                        // The file itself is broken: nothing later could be written either.
+                        Err(e) => {
+                            dispatch.stop();
+                            return Err(e);
+                        }
+                    },
+                    Err(e) => Err(e),
+                };
+                let flow = on_motor(results.len(), &result);
+                results.push(result);
+                dispatch.wrote();
+                if flow.is_break() {
+                    cancelled = true;
+                    dispatch.stop();
+                    return Ok(());
+                }
+            }
+        }
+        dispatch.stop();
+        Ok(())
+    })?;
+    if cancelled {
+        return Err(Error::Cancelled {
+            path: out.to_path_buf(),
+            done: results.len(),
+            total,
+        });
+    }
+    let file = writer.finish()?;
+    Ok(BatchReport {
+        results,
+        file,
+        threads,
+        elapsed: start.elapsed(),
+    })
+}
+
+/// How many places ahead of the last written motor a feeder may start one.
+fn window(threads: usize) -> usize {
+    4 * threads + 4
+}
+
+/// Text of a panic payload.
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".to_owned())
+}
+
+/// Shared progress of the feeders: next motor to start, motors written.
+struct Dispatch {
+    state: Mutex<(usize, usize)>,
+    written_cv: Condvar,
+    stop: AtomicBool,
+}
+
+impl Dispatch {
+    /// The next motor to start, waiting while it would be too far ahead; `None` when done.
+    fn take(&self, total: usize, window: usize) -> Option<usize> {
+        let mut s = self.state.lock().ok()?;
+        loop {
+            if self.stop.load(Ordering::Relaxed) || s.0 >= total {
+                return None;
+            }
+            if s.0 < s.1 + window {
+                s.0 += 1;
+                return Some(s.0 - 1);
+            }
+            s = self.written_cv.wait(s).ok()?;
+        }
+    }
+
+    fn wrote(&self) {
+        if let Ok(mut s) = self.state.lock() {
+            s.1 += 1;
+        }
+        self.written_cv.notify_all();
+    }
+
+    fn stop(&self) {
+        self.stop.store(true, Ordering::Relaxed);
+        self.written_cv.notify_all();
+    }
+}
