@@ -220,7 +220,7 @@ def reference_apex(
         if t[i + 1] <= lo:
             continue
         sol = solve_ivp(
-            rhs(lambda tt, i=i: segment_state(i, tt)),  # type: ignore[misc]
+            rhs(partial(segment_state, i)),
             (lo, t[i + 1]),
             y,
             method="DOP853",
