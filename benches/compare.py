@@ -715,6 +715,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             f"RP/rg batch {fmt_ratio(geometric_mean([r.rp_s / batch[r.motor] for r in results if r.rp_s]))}"
         )
     print(f"Geometric means over {len(results)} flights: {', '.join(means)}.")
+    rates = ", ".join(f"{motor} {1 / per_apex:,.0f}" for motor, per_apex in batch.items())
+    print(f"rocketgram.surface 64x64 throughput, apex evaluations per second: {rates}.")
     print(
         f"rocketgram.flight with the closed-form fm model (the per-call cost without "
         f"integration): {fmt_time(overhead_s)}. SciPy reference rtol 1e-10 vs 1e-12: "
