@@ -1273,7 +1273,15 @@ impl FlightModel {
             if next.is_nan() || next <= t_b {
                 next = t_b + 0.5 * (t_end - t_b);
             }
-            if d.abs() < APEX_TOL_S {
+            // Near the apex `v = g d` is tiny and the parabola `h + v d - g d^2/2` is exact up to
+            // the drag at that speed: its error in `t_S` is about `2 (K/2m0) g |d|^3`. Once that is
+            // below 1e-12 of `t_S`, a further fine pass would change little: its step size
+            // differs by `d / T` (T the coast), which moves the RK4 error `E` by `4 E d / T`,
+            // below 1e-9 relative for `d <= 1e-6 T` while `E < 2.5e-4` (the worst, a Mach-4
+            // O motor with a 60 s coast, has about 2e-4; A-N motors below 1e-6).
+            let extrapolation_ok = 2.0 * env.k_half / m0 * g * d.abs().powi(3) <= 1e-12 * t_end
+                && d.abs() <= 1e-6 * (t_end - t_b);
+            if d.abs() < APEX_TOL_S || extrapolation_ok {
                 // The speed only falls during the coast: the first step has the largest drag
                 // rate. (Checked on the converged step, not on the coarse Newton passes.)
                 let dt = (next - t_b) / f64::from(self.steps.coast);
