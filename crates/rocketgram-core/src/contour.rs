@@ -102,9 +102,9 @@ impl Marching<'_> {
         }
     }
 
-    /// Whether the grid's bilinear interpolant rises along `dir` at `p` (None where it cannot
-    /// tell: undefined corners or no slope).
-    fn rising_along(&self, p: Point, dir: Point) -> Option<bool> {
+    /// Slope of the grid's bilinear interpolant along `dir` at `p`, per unit of plot length
+    /// (None where it cannot tell: undefined corners or no slope).
+    fn slope_along(&self, p: Point, dir: Point) -> Option<f64> {
         let (nx, ny) = (self.grid.nx - 1, self.grid.ny - 1);
         let (x, y) = (p[0] * nx as f64, p[1] * ny as f64);
         let (i, j) = (
@@ -117,7 +117,7 @@ impl Marching<'_> {
         let dfdx = ((v10 - v00) * (1.0 - ty) + (v11 - v01) * ty) * nx as f64;
         let dfdy = ((v01 - v00) * (1.0 - tx) + (v11 - v10) * tx) * ny as f64;
         let slope = dfdx * dir[0] + dfdy * dir[1];
-        (slope.is_finite() && slope != 0.0).then_some(slope > 0.0)
+        (slope.is_finite() && slope != 0.0).then_some(slope)
     }
 
     /// Where the linear interpolant crosses the target on `edge`, if it does.
@@ -275,7 +275,13 @@ fn reach_inside(p: Point, d: Point) -> f64 {
 }
 
 /// Refines `p` onto the level `target` along direction `dir` (unit), searching from
-/// `first_reach` out to `max_reach`, the side of the root first when the grid knows it.
+/// `first_reach` out to `max_reach`.
+///
+/// With the grid's slope along `dir` it first tries secant steps started by the grid's Newton
+/// step (the grid slope is a few per cent off, so two or three evaluations usually reach the
+/// tolerance, and a sign change on the way hands over to the bracketing solver). Otherwise, or
+/// if those steps leave `max_reach`, it brackets the root nearest to `p` by doubling probes,
+/// the side of the root first when the slope's sign is known.
 fn refine_along(
     f: &dyn Fn(f64, f64) -> Option<f64>,
     target: f64,
@@ -283,7 +289,7 @@ fn refine_along(
     p: Point,
     dir: Point,
     (first_reach, max_reach): (f64, f64),
-    rising_along_dir: Option<bool>,
+    slope_along_dir: Option<f64>,
 ) -> Option<Point> {
     let at = |l: f64| [p[0] + l * dir[0], p[1] + l * dir[1]];
     let g = |l: f64| {
@@ -299,8 +305,28 @@ fn refine_along(
     // close together (the narrow top of an arch), a wide first bracket can hold the other
     // branch's root and the line would fold back on itself.
     let opposite = |gv: f64| (gv > 0.0) != (g0 > 0.0);
+    let within = |l: f64| l.is_finite() && l != 0.0 && l.abs() <= max_reach && l < fwd && -l < back;
+    if let Some(slope) = slope_along_dir {
+        let (mut l0, mut gl0) = (0.0, g0);
+        let mut l1 = -g0 / slope;
+        for _ in 0..4 {
+            if !within(l1) {
+                break;
+            }
+            let Some(gl1) = g(l1) else { break };
+            if gl1.abs() <= tol {
+                return Some(at(l1));
+            }
+            if (gl1 > 0.0) != (gl0 > 0.0) {
+                return illinois(&g, l0, l1, gl0, gl1, tol).map(at);
+            }
+            let next = l1 - gl1 * (l1 - l0) / (gl1 - gl0);
+            (l0, gl0) = (l1, gl1);
+            l1 = next;
+        }
+    }
     // Where the grid tells which way the surface rises, probe the side of the root first.
-    let backward_first = rising_along_dir.is_some_and(|rising| rising == (g0 > 0.0));
+    let backward_first = slope_along_dir.is_some_and(|s| (s > 0.0) == (g0 > 0.0));
     let mut reach = first_reach;
     loop {
         for side in if backward_first {
@@ -381,6 +407,7 @@ fn fit_adaptively(
     tol: f64,
     mut support: Vec<Point>,
     options: &TraceOptions,
+    slope_along: &dyn Fn(Point, Point) -> Option<f64>,
 ) -> Result<(Vec<Point>, Vec<Bezier>, f64)> {
     let deviation = |seg: &Bezier| {
         let [x, y] = seg.at(0.5);
@@ -412,9 +439,16 @@ fn fit_adaptively(
                 } else {
                     [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]
                 };
-                if let Some(q) =
-                    refine_along(f, target, tol, mid, normal, (0.02 * chord, chord), None)
-                {
+                let slope = |q: Point| slope_along(q, normal);
+                if let Some(q) = refine_along(
+                    f,
+                    target,
+                    tol,
+                    mid,
+                    normal,
+                    (0.02 * chord, chord),
+                    slope(mid),
+                ) {
                     let apart = |p: Point| (q[0] - p[0]).hypot(q[1] - p[1]) > 1e-6 * chord;
                     if apart(a) && apart(b) {
                         refined.push(q);
@@ -465,12 +499,12 @@ pub fn trace_level(
             let at_end = !closed && (k == 0 || k == n_support - 1);
             let refined = match boundary_direction(p).filter(|_| at_end) {
                 Some(dir) => {
-                    let rising = marching.rising_along(p, dir);
-                    refine_along(f, target, tol, p, dir, (cell / 16.0, 0.5 * cell), rising)
+                    let slope = marching.slope_along(p, dir);
+                    refine_along(f, target, tol, p, dir, (cell / 16.0, 0.5 * cell), slope)
                 }
                 None => {
-                    let rising = marching.rising_along(p, normal);
-                    refine_along(f, target, tol, p, normal, (cell / 16.0, 0.5 * cell), rising)
+                    let slope = marching.slope_along(p, normal);
+                    refine_along(f, target, tol, p, normal, (cell / 16.0, 0.5 * cell), slope)
                 }
             };
             if let Some(q) = refined {
@@ -487,7 +521,9 @@ pub fn trace_level(
             continue;
         }
         let (support, segments, max_rel_deviation) =
-            fit_adaptively(f, target, tol, support, options)?;
+            fit_adaptively(f, target, tol, support, options, &|q, d| {
+                marching.slope_along(q, d)
+            })?;
         pieces.push(LevelPiece {
             support,
             segments,
