@@ -789,3 +789,100 @@ fn drag_too_strong_for_the_fixed_step_is_an_error_not_a_number() {
         assert!(apex.h_s < apex.t_s * (2.0 * f_max / 20.0).sqrt());
     }
 }
+
+/// Every bit of an apex result (`==` would let `0.0 == -0.0` pass).
+fn apex_bits(r: &Result<Apex, Error>) -> Result<[u64; 9], Error> {
+    r.clone().map(|a| {
+        [
+            a.t_0,
+            a.t_b,
+            a.h_b,
+            a.v_b,
+            a.t_s,
+            a.h_s,
+            a.max_velocity_m_s,
+            a.max_mach,
+            a.thrust_to_weight,
+        ]
+        .map(f64::to_bits)
+    })
+}
+
+/// The lockstep lanes of `apex_lanes` against one `apex` call per `(m, K)`, over a grid of a
+/// real motor (J350W) and the sinking spike motor, in every model (and with a drag shape,
+/// which falls back): masses from the motor's own up to past the peak-thrust liftoff limit
+/// (no liftoff, sinking back), `K` from 1e-5 to 50 kg/m (the top ones too stiff). Each lane's
+/// result must be bit-identical, errors included, and each kind of outcome must occur.
+#[test]
+fn lockstep_lanes_are_bit_identical_to_single_apex_calls() {
+    let cat = rocketgram_io::catalog::Catalog::open(&crate::shared_catalog()).unwrap();
+    let j350 = cat.find("J350W").unwrap().to_motor();
+    let sink = motor(
+        &[
+            (0.0, 0.0),
+            (0.05, 100.0),
+            (0.1, 100.0),
+            (0.15, 1.0),
+            (5.0, 1.0),
+            (5.01, 0.0),
+        ],
+        0.01,
+        0.05,
+        &[],
+    );
+    let shape = DragShape::new(&[(0.0, 1.0), (0.8, 1.1), (1.2, 1.6), (3.0, 1.2)]).unwrap();
+    let mut configs: Vec<FlightConfig> = [Model::Fm, Model::Curve, Model::Atmosphere]
+        .map(FlightConfig::new)
+        .to_vec();
+    let mut inverse_square_curve = FlightConfig::new(Model::Curve);
+    inverse_square_curve.gravity.model = GravityModel::InverseSquare;
+    configs.push(inverse_square_curve);
+    let mut shaped = FlightConfig::new(Model::Atmosphere);
+    shaped.drag_shape = Some(shape);
+    configs.push(shaped);
+    let (mut apexes, mut grounded, mut sinking, mut stiff) = (0, 0, 0, 0);
+    for motor in [&j350, &sink] {
+        let site = LaunchSite {
+            altitude_m: 1400.0,
+            temperature_offset_k: 5.0,
+        };
+        for config in &configs {
+            let fm = model(motor, &site, config);
+            let m_lo = 1.2 * motor.loaded_mass_kg;
+            let m_hi = 1.05 * motor.curve.peak_thrust_n() / 9.80665;
+            let ks: Vec<f64> = (0..16)
+                .map(|j| 1e-5 * 5e6f64.powf(f64::from(j) / 15.0))
+                .collect();
+            for i in 0..24 {
+                let m = m_lo + (m_hi - m_lo) * f64::from(i) / 23.0;
+                for chunk in ks.chunks(4) {
+                    let lanes: [f64; 4] = chunk.try_into().unwrap();
+                    let got = fm.apex_lanes(m, lanes);
+                    let odd = fm.apex_lanes(m, [lanes[0], lanes[1], lanes[2]]);
+                    for (l, &k) in lanes.iter().enumerate() {
+                        let want = fm.apex(m, k);
+                        assert_eq!(
+                            apex_bits(&got[l]),
+                            apex_bits(&want),
+                            "{config:?} m {m} K {k}"
+                        );
+                        if l < 3 {
+                            assert_eq!(apex_bits(&odd[l]), apex_bits(&want));
+                        }
+                        match want {
+                            Ok(a) if a.status == FlightStatus::Apex => apexes += 1,
+                            Ok(a) if a.status == FlightStatus::NoLiftoff => grounded += 1,
+                            Ok(_) => sinking += 1,
+                            Err(Error::TooStiff { .. }) => stiff += 1,
+                            Err(e) => panic!("unexpected error {e}"),
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        apexes > 0 && grounded > 0 && sinking > 0 && stiff > 0,
+        "apex {apexes}, no liftoff {grounded}, sinking {sinking}, too stiff {stiff}"
+    );
+}

@@ -623,15 +623,42 @@ impl Recorder for Vec<Sample> {
     }
 }
 
-/// State at the end of the burn phase.
-struct Burnout {
-    status: FlightStatus,
-    h: f64,
-    v: f64,
+/// Maxima of the burn so far.
+#[derive(Debug, Clone, Copy, Default)]
+struct BurnMax {
     max_v: f64,
     max_mach: f64,
     max_h: f64,
     t_max_h: f64,
+}
+
+/// State at the end of the burn phase.
+#[derive(Debug, Clone, Copy)]
+struct Burnout {
+    status: FlightStatus,
+    h: f64,
+    v: f64,
+    max: BurnMax,
+}
+
+impl Burnout {
+    /// Burnout reached at `(h, v)`: an apex follows if the rocket is still climbing.
+    fn at_end(h: f64, v: f64, max: BurnMax) -> Self {
+        let status = if v > 0.0 {
+            FlightStatus::Apex
+        } else {
+            FlightStatus::SinksBeforeBurnout
+        };
+        Self { status, h, v, max }
+    }
+}
+
+/// The outcome of one fine Newton pass of the apex search.
+enum FineStep {
+    /// Integrate again to this end time.
+    Again(f64),
+    /// Converged (or failed).
+    Done(Result<(f64, f64)>),
 }
 
 /// The first `tau` in `[0, len]` where `a tau^2 + b tau + c` crosses zero upwards (`c <= 0`).
@@ -1023,18 +1050,7 @@ impl FlightModel {
             self.pad_samples(m, t_0, rec);
         }
         let b = self.burn(env, m, j0, tau0, rec)?;
-        let mut apex = Apex {
-            status: b.status,
-            t_0,
-            t_b: self.burn_time_s,
-            h_b: b.h,
-            v_b: b.v,
-            t_s: b.t_max_h,
-            h_s: b.max_h,
-            max_velocity_m_s: b.max_v,
-            max_mach: b.max_mach,
-            thrust_to_weight: ttw,
-        };
+        let mut apex = self.apex_at_burnout(t_0, ttw, &b);
         if b.status != FlightStatus::Apex {
             return Ok(apex);
         }
@@ -1046,6 +1062,22 @@ impl FlightModel {
         apex.t_s = t_s;
         apex.h_s = h_s;
         Ok(apex)
+    }
+
+    /// The apex record at burnout (`t_s`, `h_s`: the highest node so far).
+    fn apex_at_burnout(&self, t_0: f64, thrust_to_weight: f64, b: &Burnout) -> Apex {
+        Apex {
+            status: b.status,
+            t_0,
+            t_b: self.burn_time_s,
+            h_b: b.h,
+            v_b: b.v,
+            t_s: b.max.t_max_h,
+            h_s: b.max.max_h,
+            max_velocity_m_s: b.max.max_v,
+            max_mach: b.max.max_mach,
+            thrust_to_weight,
+        }
     }
 
     /// Samples of the rocket resting on the pad from ignition to `t_end`.
@@ -1077,6 +1109,65 @@ impl FlightModel {
         }
     }
 
+    /// `(F/m, 1/m)` at `tau` into segment `s` for liftoff mass `m`.
+    #[inline(always)]
+    fn mass_at(&self, m: f64, s: &Segment, tau: f64) -> (f64, f64) {
+        let (f, i) = s.thrust_impulse(tau);
+        let inv_m = 1.0 / (m - self.mass_per_impulse * i);
+        (f * inv_m, inv_m)
+    }
+
+    /// The checks after one burn step that ended at `(h, v)` at time `t` (the step began at
+    /// `t_begin`): an error, the end of the flight (sinking), or `None` to go on; updates the
+    /// maxima. Shared by [`Self::burn`] and [`Self::burn_lanes`] so both decide alike.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn burn_check<const ATM: bool>(
+        &self,
+        env: &Env<'_, ATM>,
+        max: &mut BurnMax,
+        (h, v): (f64, f64),
+        (t_begin, t): (f64, f64),
+        dt: f64,
+        im_e: f64,
+    ) -> Option<Result<Burnout>> {
+        if !(h.is_finite() && v.is_finite()) {
+            return Some(Err(Error::Diverged {
+                phase: "burn",
+                time_s: t_begin,
+            }));
+        }
+        let drag_rate = 2.0 * env.k_half * v.abs() * im_e * dt;
+        if drag_rate > MAX_DRAG_RATE {
+            return Some(Err(Error::TooStiff {
+                phase: "burn",
+                time_s: t,
+                stiffness: drag_rate,
+                limit: MAX_DRAG_RATE,
+            }));
+        }
+        if h < 0.0 {
+            return Some(Ok(Burnout {
+                status: FlightStatus::SinksBeforeBurnout,
+                h: 0.0,
+                v: 0.0,
+                max: *max,
+            }));
+        }
+        if h > max.max_h {
+            max.max_h = h;
+            max.t_max_h = t;
+        }
+        if v > max.max_v {
+            max.max_v = v;
+        }
+        // Mach only where it can beat the maximum so far (a >= min_speed_of_sound).
+        if v > max.max_mach * self.min_speed_of_sound_m_s {
+            max.max_mach = max.max_mach.max(env.mach(h, v));
+        }
+        None
+    }
+
     /// RK4 over the burn from liftoff (segment `j0`, `tau0` into it) to burnout.
     fn burn<const ATM: bool, R: Recorder>(
         &self,
@@ -1086,14 +1177,8 @@ impl FlightModel {
         tau0: f64,
         rec: &mut R,
     ) -> Result<Burnout> {
-        let cm = self.mass_per_impulse;
         let (mut h, mut v) = (0.0_f64, 0.0_f64);
-        let (mut max_v, mut max_mach, mut max_h, mut t_max_h) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0);
-        let mass_at = |s: &Segment, tau: f64| {
-            let (f, i) = s.thrust_impulse(tau);
-            let inv_m = 1.0 / (m - cm * i);
-            (f * inv_m, inv_m)
-        };
+        let mut max = BurnMax::default();
         let mut air = env.air_linear(0.0);
         for (idx, s) in self.segments[j0..].iter().enumerate() {
             let start = if idx == 0 { tau0 } else { 0.0 };
@@ -1102,7 +1187,7 @@ impl FlightModel {
             if dt.is_nan() || dt <= 0.0 {
                 continue;
             }
-            let (mut f_a, mut im_a) = mass_at(s, start);
+            let (mut f_a, mut im_a) = self.mass_at(m, s, start);
             for k in 0..n {
                 let tau = start + f64::from(k) * dt;
                 let tau_e = if k + 1 == n {
@@ -1110,48 +1195,15 @@ impl FlightModel {
                 } else {
                     start + f64::from(k + 1) * dt
                 };
-                let (f_m, im_m) = mass_at(s, tau + 0.5 * dt);
-                let (f_e, im_e) = mass_at(s, tau_e);
+                let (f_m, im_m) = self.mass_at(m, s, tau + 0.5 * dt);
+                let (f_e, im_e) = self.mass_at(m, s, tau_e);
                 (h, v) = env.step((h, v), dt, &mut air, (f_a, im_a), (f_m, im_m), (f_e, im_e));
                 f_a = f_e;
                 im_a = im_e;
                 let t = s.t0 + tau_e;
-                if !(h.is_finite() && v.is_finite()) {
-                    return Err(Error::Diverged {
-                        phase: "burn",
-                        time_s: s.t0 + tau,
-                    });
-                }
-                let drag_rate = 2.0 * env.k_half * v.abs() * im_e * dt;
-                if drag_rate > MAX_DRAG_RATE {
-                    return Err(Error::TooStiff {
-                        phase: "burn",
-                        time_s: t,
-                        stiffness: drag_rate,
-                        limit: MAX_DRAG_RATE,
-                    });
-                }
-                if h < 0.0 {
-                    return Ok(Burnout {
-                        status: FlightStatus::SinksBeforeBurnout,
-                        h: 0.0,
-                        v: 0.0,
-                        max_v,
-                        max_mach,
-                        max_h,
-                        t_max_h,
-                    });
-                }
-                if h > max_h {
-                    max_h = h;
-                    t_max_h = t;
-                }
-                if v > max_v {
-                    max_v = v;
-                }
-                // Mach only where it can beat the maximum so far (a >= min_speed_of_sound).
-                if v > max_mach * self.min_speed_of_sound_m_s {
-                    max_mach = max_mach.max(env.mach(h, v));
+                if let Some(end) = self.burn_check(env, &mut max, (h, v), (s.t0 + tau, t), dt, im_e)
+                {
+                    return end;
                 }
                 if R::ON {
                     rec.push(Sample {
@@ -1165,20 +1217,7 @@ impl FlightModel {
                 }
             }
         }
-        let status = if v > 0.0 {
-            FlightStatus::Apex
-        } else {
-            FlightStatus::SinksBeforeBurnout
-        };
-        Ok(Burnout {
-            status,
-            h,
-            v,
-            max_v,
-            max_mach,
-            max_h,
-            t_max_h,
-        })
+        Ok(Burnout::at_end(h, v, max))
     }
 
     /// RK4 over the coast from burnout `(h_b, v_b)` to time `t_end` in exactly `n` steps.
@@ -1211,6 +1250,11 @@ impl FlightModel {
                 });
             }
         }
+        self.coast_end(h, v)
+    }
+
+    /// The end of a coast integration, or the error if it diverged.
+    fn coast_end(&self, h: f64, v: f64) -> Result<(f64, f64)> {
         if h.is_finite() && v.is_finite() {
             Ok((h, v))
         } else {
@@ -1221,17 +1265,9 @@ impl FlightModel {
         }
     }
 
-    /// Newton on the coast end time: `T <- T + v(T)/g(h(T))`, from the closed-form coast.
-    fn apex_search<const ATM: bool>(
-        &self,
-        env: &Env<'_, ATM>,
-        m0: f64,
-        h_b: f64,
-        v_b: f64,
-    ) -> Result<(f64, f64)> {
-        let t_b = self.burn_time_s;
-        // Closed-form coast with the drag and gravity at burnout; in the atmosphere, once more
-        // with the density halfway up the estimated coast.
+    /// The first estimate of the apex time: the closed-form coast with the drag and gravity at
+    /// burnout; in the atmosphere, once more with the density halfway up the estimated coast.
+    fn coast_start<const ATM: bool>(&self, env: &Env<'_, ATM>, m0: f64, h_b: f64, v_b: f64) -> f64 {
         let k = 2.0 * env.k_half;
         let ratio = |h: f64| {
             if ATM {
@@ -1241,66 +1277,364 @@ impl FlightModel {
                 1.0
             }
         };
-        let (mut dt_est, dh_est) = closed_form::coast(v_b, m0, k * ratio(h_b), env.gravity(h_b));
-        let mut t_end = t_b + dt_est;
+        let (dt_est, dh_est) = closed_form::coast(v_b, m0, k * ratio(h_b), env.gravity(h_b));
         if ATM {
-            // The closed form with the density halfway up, then a coarse Newton solve (12
-            // steps, 1e-6 s) so that the fine search needs one confirming iteration only.
             let h_mid = h_b + 0.5 * dh_est;
-            dt_est = closed_form::coast(v_b, m0, k * ratio(h_mid), env.gravity(h_mid)).0;
-            t_end = t_b + dt_est;
+            let dt_mid = closed_form::coast(v_b, m0, k * ratio(h_mid), env.gravity(h_mid)).0;
+            self.burn_time_s + dt_mid
+        } else {
+            self.burn_time_s + dt_est
+        }
+    }
+
+    /// One coarse Newton update from a coarse coast ending at `(h, v)` at `t_end`: the next
+    /// end time and whether the coarse solve has converged (1e-6 s).
+    #[inline(always)]
+    fn coarse_next<const ATM: bool>(
+        &self,
+        env: &Env<'_, ATM>,
+        t_end: f64,
+        (h, v): (f64, f64),
+    ) -> (f64, bool) {
+        let t_b = self.burn_time_s;
+        let d = v / env.gravity(h);
+        let next = t_end + d;
+        let t = if next > t_b {
+            next
+        } else {
+            t_b + 0.5 * (t_end - t_b)
+        };
+        (t, d.abs() < 1e-6)
+    }
+
+    /// One fine Newton update from a fine coast ending at `(h, v)` at `t_end`; `last` keeps the
+    /// last correction for the error message.
+    #[inline(always)]
+    fn fine_next<const ATM: bool>(
+        &self,
+        env: &Env<'_, ATM>,
+        m0: f64,
+        v_b: f64,
+        t_end: f64,
+        (h, v): (f64, f64),
+        last: &mut f64,
+    ) -> FineStep {
+        let t_b = self.burn_time_s;
+        let g = env.gravity(h);
+        let d = v / g;
+        *last = d;
+        let mut next = t_end + d;
+        if next.is_nan() || next <= t_b {
+            next = t_b + 0.5 * (t_end - t_b);
+        }
+        // Near the apex `v = g d` is tiny and the parabola `h + v d - g d^2/2` is exact up to
+        // the drag at that speed: its error in `t_S` is about `2 (K/2m0) g |d|^3`. Once that is
+        // below 1e-12 of `t_S`, a further fine pass would change little: its step size
+        // differs by `d / T` (T the coast), which moves the RK4 error `E` by `4 E d / T`,
+        // below 1e-9 relative for `d <= 1e-6 T` while `E < 2.5e-4` (the worst, a Mach-4
+        // O motor with a 60 s coast, has about 2e-4; A-N motors below 1e-6).
+        let extrapolation_ok = 2.0 * env.k_half / m0 * g * d.abs().powi(3) <= 1e-12 * t_end
+            && d.abs() <= 1e-6 * (t_end - t_b);
+        if d.abs() < APEX_TOL_S || extrapolation_ok {
+            // The speed only falls during the coast: the first step has the largest drag
+            // rate. (Checked on the converged step, not on the coarse Newton passes.)
+            let dt = (next - t_b) / f64::from(self.steps.coast);
+            let drag_rate = 2.0 * env.k_half * v_b.abs() * dt / m0;
+            if drag_rate > MAX_DRAG_RATE {
+                return FineStep::Done(Err(Error::TooStiff {
+                    phase: "coast",
+                    time_s: t_b,
+                    stiffness: drag_rate,
+                    limit: MAX_DRAG_RATE,
+                }));
+            }
+            return FineStep::Done(Ok((next, h + d * (v - 0.5 * g * d))));
+        }
+        FineStep::Again(next)
+    }
+
+    /// Newton on the coast end time: `T <- T + v(T)/g(h(T))`, from the closed-form coast.
+    fn apex_search<const ATM: bool>(
+        &self,
+        env: &Env<'_, ATM>,
+        m0: f64,
+        h_b: f64,
+        v_b: f64,
+    ) -> Result<(f64, f64)> {
+        let mut t_end = self.coast_start(env, m0, h_b, v_b);
+        if ATM {
+            // A coarse Newton solve (12 steps, 1e-6 s) first, so that the fine search needs few
+            // iterations.
             for _ in 0..MAX_NEWTON {
-                let (h, v) = self.coast_to(env, m0, (h_b, v_b), t_end, COARSE_STEPS, &mut ())?;
-                let d = v / env.gravity(h);
-                let next = t_end + d;
-                t_end = if next > t_b {
-                    next
-                } else {
-                    t_b + 0.5 * (t_end - t_b)
-                };
-                if d.abs() < 1e-6 {
+                let hv = self.coast_to(env, m0, (h_b, v_b), t_end, COARSE_STEPS, &mut ())?;
+                let (next, done) = self.coarse_next(env, t_end, hv);
+                t_end = next;
+                if done {
                     break;
                 }
             }
         }
         let mut last = f64::INFINITY;
         for _ in 0..MAX_NEWTON {
-            let (h, v) = self.coast_to(env, m0, (h_b, v_b), t_end, self.steps.coast, &mut ())?;
-            let g = env.gravity(h);
-            let d = v / g;
-            last = d;
-            let mut next = t_end + d;
-            if next.is_nan() || next <= t_b {
-                next = t_b + 0.5 * (t_end - t_b);
+            let hv = self.coast_to(env, m0, (h_b, v_b), t_end, self.steps.coast, &mut ())?;
+            match self.fine_next(env, m0, v_b, t_end, hv, &mut last) {
+                FineStep::Again(next) => t_end = next,
+                FineStep::Done(result) => return result,
             }
-            // Near the apex `v = g d` is tiny and the parabola `h + v d - g d^2/2` is exact up to
-            // the drag at that speed: its error in `t_S` is about `2 (K/2m0) g |d|^3`. Once that is
-            // below 1e-12 of `t_S`, a further fine pass would change little: its step size
-            // differs by `d / T` (T the coast), which moves the RK4 error `E` by `4 E d / T`,
-            // below 1e-9 relative for `d <= 1e-6 T` while `E < 2.5e-4` (the worst, a Mach-4
-            // O motor with a 60 s coast, has about 2e-4; A-N motors below 1e-6).
-            let extrapolation_ok = 2.0 * env.k_half / m0 * g * d.abs().powi(3) <= 1e-12 * t_end
-                && d.abs() <= 1e-6 * (t_end - t_b);
-            if d.abs() < APEX_TOL_S || extrapolation_ok {
-                // The speed only falls during the coast: the first step has the largest drag
-                // rate. (Checked on the converged step, not on the coarse Newton passes.)
-                let dt = (next - t_b) / f64::from(self.steps.coast);
-                let drag_rate = 2.0 * env.k_half * v_b.abs() * dt / m0;
-                if drag_rate > MAX_DRAG_RATE {
-                    return Err(Error::TooStiff {
-                        phase: "coast",
-                        time_s: t_b,
-                        stiffness: drag_rate,
-                        limit: MAX_DRAG_RATE,
-                    });
-                }
-                return Ok((next, h + d * (v - 0.5 * g * d)));
-            }
-            t_end = next;
         }
         Err(Error::ApexNotConverged {
             iterations: MAX_NEWTON,
             last_step_s: last,
+        })
+    }
+
+    /// The apexes of `N` rockets of the same liftoff mass `m` and site drag parameters `ks`,
+    /// integrated in lockstep: the same liftoff, steps and thrust per mass for all, each lane
+    /// with its own drag, coast step and Newton iterations. The RK4 chain of one flight is
+    /// latency-bound; `N` independent chains interleave and fill the pipeline. Every lane is
+    /// bit-identical to [`FlightModel::apex`] for its `(m, K)` (the same operations in the same
+    /// order); a drag shape or the `fm` model fall back to one [`FlightModel::apex`] per lane.
+    ///
+    /// # Errors
+    /// Per lane, as [`FlightModel::apex`].
+    pub fn apex_lanes<const N: usize>(
+        &self,
+        liftoff_mass_kg: f64,
+        ks: [f64; N],
+    ) -> [Result<Apex>; N] {
+        let m = liftoff_mass_kg;
+        let lockstep = self.drag_shape.is_none()
+            && self.model != Model::Fm
+            && self.check_mass(m).is_ok()
+            && ks.iter().all(|&k| check_k(k).is_ok());
+        match (lockstep, self.model) {
+            (true, Model::Curve) => {
+                let envs = std::array::from_fn(|l| self.env_generic::<false>(ks[l]));
+                self.run_lanes(&envs, m)
+            }
+            (true, Model::Atmosphere) => {
+                let envs = std::array::from_fn(|l| self.env_generic::<true>(ks[l]));
+                self.run_lanes(&envs, m)
+            }
+            _ => std::array::from_fn(|l| self.apex(m, ks[l])),
+        }
+    }
+
+    /// [`Self::run`] for `N` lanes of the same mass (no trajectory).
+    fn run_lanes<const ATM: bool, const N: usize>(
+        &self,
+        envs: &[Env<'_, ATM>; N],
+        m: f64,
+    ) -> [Result<Apex>; N] {
+        let ttw = self.thrust_to_weight(m);
+        // Liftoff depends on the mass and the pad gravity only: the same for every lane.
+        let g_pad = envs[0].gravity(0.0);
+        let Some((j0, tau0)) = self.liftoff(m, g_pad) else {
+            return std::array::from_fn(|_| {
+                Ok(Apex::grounded(
+                    FlightStatus::NoLiftoff,
+                    self.burn_time_s,
+                    ttw,
+                ))
+            });
+        };
+        let t_0 = self.segments[j0].t0 + tau0;
+        let burns = self.burn_lanes(envs, m, j0, tau0);
+        let m0 = m - self.propellant_mass_kg;
+        let flying: [bool; N] =
+            std::array::from_fn(|l| matches!(&burns[l], Ok(b) if b.status == FlightStatus::Apex));
+        let hb: [f64; N] = std::array::from_fn(|l| burns[l].as_ref().map_or(0.0, |b| b.h));
+        let vb: [f64; N] = std::array::from_fn(|l| burns[l].as_ref().map_or(0.0, |b| b.v));
+        let mut searches = self.apex_search_lanes(envs, m0, &hb, &vb, flying);
+        let mut out: [Result<Apex>; N] =
+            std::array::from_fn(|_| Ok(Apex::grounded(FlightStatus::NoLiftoff, 0.0, 0.0)));
+        for (l, (burn, o)) in burns.into_iter().zip(out.iter_mut()).enumerate() {
+            *o = burn.and_then(|b| {
+                let mut apex = self.apex_at_burnout(t_0, ttw, &b);
+                if flying[l] {
+                    let (t_s, h_s) = std::mem::replace(&mut searches[l], Ok((0.0, 0.0)))?;
+                    apex.t_s = t_s;
+                    apex.h_s = h_s;
+                }
+                Ok(apex)
+            });
+        }
+        out
+    }
+
+    /// [`Self::burn`] for `N` lanes of the same mass: the thrust per mass is shared.
+    fn burn_lanes<const ATM: bool, const N: usize>(
+        &self,
+        envs: &[Env<'_, ATM>; N],
+        m: f64,
+        j0: usize,
+        tau0: f64,
+    ) -> [Result<Burnout>; N] {
+        let mut h = [0.0_f64; N];
+        let mut v = [0.0_f64; N];
+        let mut max = [BurnMax::default(); N];
+        let mut air: [Air; N] = std::array::from_fn(|l| envs[l].air_linear(0.0));
+        let mut ended: [Option<Result<Burnout>>; N] = std::array::from_fn(|_| None);
+        let mut running = N;
+        'segments: for (idx, s) in self.segments[j0..].iter().enumerate() {
+            let start = if idx == 0 { tau0 } else { 0.0 };
+            let n = s.steps;
+            let dt = (s.dt - start) / f64::from(n);
+            if dt.is_nan() || dt <= 0.0 {
+                continue;
+            }
+            let (mut f_a, mut im_a) = self.mass_at(m, s, start);
+            for k in 0..n {
+                let tau = start + f64::from(k) * dt;
+                let tau_e = if k + 1 == n {
+                    s.dt
+                } else {
+                    start + f64::from(k + 1) * dt
+                };
+                let (f_m, im_m) = self.mass_at(m, s, tau + 0.5 * dt);
+                let (f_e, im_e) = self.mass_at(m, s, tau_e);
+                for l in 0..N {
+                    if ended[l].is_none() {
+                        (h[l], v[l]) = envs[l].step(
+                            (h[l], v[l]),
+                            dt,
+                            &mut air[l],
+                            (f_a, im_a),
+                            (f_m, im_m),
+                            (f_e, im_e),
+                        );
+                    }
+                }
+                f_a = f_e;
+                im_a = im_e;
+                let t = s.t0 + tau_e;
+                for l in 0..N {
+                    if ended[l].is_none() {
+                        let check = (s.t0 + tau, t);
+                        if let Some(end) =
+                            self.burn_check(&envs[l], &mut max[l], (h[l], v[l]), check, dt, im_e)
+                        {
+                            ended[l] = Some(end);
+                            running -= 1;
+                        }
+                    }
+                }
+                if running == 0 {
+                    break 'segments;
+                }
+            }
+        }
+        std::array::from_fn(|l| {
+            ended[l]
+                .take()
+                .unwrap_or_else(|| Ok(Burnout::at_end(h[l], v[l], max[l])))
+        })
+    }
+
+    /// `N` coasts in lockstep over `n` steps each (lanes not `active` are skipped).
+    #[allow(clippy::too_many_arguments)]
+    fn coast_lanes<const ATM: bool, const N: usize>(
+        &self,
+        envs: &[Env<'_, ATM>; N],
+        m0: f64,
+        (hb, vb): (&[f64; N], &[f64; N]),
+        t_end: &[f64; N],
+        n: u32,
+        active: &[bool; N],
+    ) -> [Result<(f64, f64)>; N] {
+        let dt: [f64; N] = std::array::from_fn(|l| (t_end[l] - self.burn_time_s) / f64::from(n));
+        let inv_m = 1.0 / m0;
+        let coast = (0.0, inv_m);
+        let (mut h, mut v) = (*hb, *vb);
+        let mut air: [Air; N] = std::array::from_fn(|l| envs[l].air_linear(h[l]));
+        for _ in 0..n {
+            for l in 0..N {
+                if active[l] {
+                    (h[l], v[l]) =
+                        envs[l].step((h[l], v[l]), dt[l], &mut air[l], coast, coast, coast);
+                }
+            }
+        }
+        std::array::from_fn(|l| self.coast_end(h[l], v[l]))
+    }
+
+    /// [`Self::apex_search`] for `N` lanes; lanes not `flying` are left alone (their result
+    /// is meaningless).
+    fn apex_search_lanes<const ATM: bool, const N: usize>(
+        &self,
+        envs: &[Env<'_, ATM>; N],
+        m0: f64,
+        hb: &[f64; N],
+        vb: &[f64; N],
+        flying: [bool; N],
+    ) -> [Result<(f64, f64)>; N] {
+        let mut done: [Option<Result<(f64, f64)>>; N] = std::array::from_fn(|l| {
+            if flying[l] {
+                None
+            } else {
+                Some(Ok((0.0, 0.0)))
+            }
+        });
+        let mut t_end: [f64; N] = std::array::from_fn(|l| {
+            if flying[l] {
+                self.coast_start(&envs[l], m0, hb[l], vb[l])
+            } else {
+                0.0
+            }
+        });
+        if ATM {
+            let mut coarse = flying;
+            for _ in 0..MAX_NEWTON {
+                if !coarse.contains(&true) {
+                    break;
+                }
+                let ends = self.coast_lanes(envs, m0, (hb, vb), &t_end, COARSE_STEPS, &coarse);
+                for (l, end) in ends.into_iter().enumerate() {
+                    if !coarse[l] {
+                        continue;
+                    }
+                    match end {
+                        Err(e) => {
+                            done[l] = Some(Err(e));
+                            coarse[l] = false;
+                        }
+                        Ok(hv) => {
+                            let (next, converged) = self.coarse_next(&envs[l], t_end[l], hv);
+                            t_end[l] = next;
+                            if converged {
+                                coarse[l] = false;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let mut last = [f64::INFINITY; N];
+        for _ in 0..MAX_NEWTON {
+            let active: [bool; N] = std::array::from_fn(|l| done[l].is_none());
+            if !active.contains(&true) {
+                break;
+            }
+            let ends = self.coast_lanes(envs, m0, (hb, vb), &t_end, self.steps.coast, &active);
+            for (l, end) in ends.into_iter().enumerate() {
+                if !active[l] {
+                    continue;
+                }
+                match end {
+                    Err(e) => done[l] = Some(Err(e)),
+                    Ok(hv) => match self.fine_next(&envs[l], m0, vb[l], t_end[l], hv, &mut last[l])
+                    {
+                        FineStep::Again(next) => t_end[l] = next,
+                        FineStep::Done(result) => done[l] = Some(result),
+                    },
+                }
+            }
+        }
+        std::array::from_fn(|l| {
+            done[l].take().unwrap_or(Err(Error::ApexNotConverged {
+                iterations: MAX_NEWTON,
+                last_step_s: last[l],
+            }))
         })
     }
 }

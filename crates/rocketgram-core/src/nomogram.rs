@@ -16,6 +16,9 @@ use crate::flight::{Apex, FlightModel, FlightStatus};
 use crate::levels::round_levels;
 use crate::motor::Motor;
 
+/// Grid rows (`K` values) integrated in lockstep by [`surfaces`].
+const LANES: usize = 4;
+
 /// Flag bit: liftoff thrust-to-weight below 5 (the usual safety minimum).
 pub const FLAG_LOW_THRUST_TO_WEIGHT: u8 = 1;
 /// Flag bit: maximum Mach number above 0.8 (constant `c_w` stops being credible).
@@ -131,11 +134,23 @@ fn flags_of(apex: &Apex) -> u8 {
 /// The first (in grid order) error of [`FlightModel::apex`], e.g. a mass below the motor's.
 pub fn surfaces(model: &FlightModel, mass: Axis, k: Axis) -> Result<Surfaces> {
     let masses = mass.values();
-    let rows: Vec<Result<Vec<Apex>>> = (0..k.points)
+    // Blocks of LANES rows (K values) integrated in lockstep, one mass at a time; a last,
+    // partial block repeats its last K and drops the copies.
+    let rows: Vec<Result<Vec<Apex>>> = (0..k.points.div_ceil(LANES))
         .into_par_iter()
-        .map(|j| {
-            let kj = k.value(j);
-            masses.iter().map(|&m| model.apex(m, kj)).collect()
+        .flat_map_iter(|b| {
+            let j0 = b * LANES;
+            let ks: [f64; LANES] = std::array::from_fn(|l| k.value((j0 + l).min(k.points - 1)));
+            let mut rows: [Vec<Result<Apex>>; LANES] = std::array::from_fn(|_| Vec::new());
+            for &m in &masses {
+                for (row, apex) in rows.iter_mut().zip(model.apex_lanes(m, ks)) {
+                    row.push(apex);
+                }
+            }
+            let take = LANES.min(k.points - j0);
+            rows.into_iter()
+                .take(take)
+                .map(|row| row.into_iter().collect::<Result<Vec<Apex>>>())
         })
         .collect();
     let n = mass.points * k.points;
