@@ -11,6 +11,8 @@ Examples
 >>> j350 = cat.find("J350W")                                        # doctest: +SKIP
 >>> r = rocketgram.flight(j350, mass=4.5, diameter=0.12, cd=0.75)   # doctest: +SKIP
 >>> nomo = rocketgram.nomogram(j350)                                # doctest: +SKIP
+>>> results = rocketgram.open_results("aerotech.mcap")              # doctest: +SKIP
+>>> fig = rocketgram.plot.nomogram(results.find("J350W").nomogram)  # doctest: +SKIP
 """
 
 from rocketgram._core import (
@@ -20,6 +22,7 @@ from rocketgram._core import (
     BestMass,
     Catalog,
     DelayLine,
+    Failure,
     FetchReport,
     FlightResult,
     LevelLine,
@@ -27,11 +30,14 @@ from rocketgram._core import (
     Motor,
     MotorCurve,
     Nomogram,
+    NomogramRecord,
+    Results,
     Surfaces,
     Trajectory,
     __version__,
     flight,
     nomogram,
+    open_results,
     read_motor_file,
     standard_density,
     surface,
@@ -44,6 +50,7 @@ from rocketgram.exceptions import (
     InvalidValueError,
     MissingFileError,
     MotorLookupError,
+    ResultsFileError,
     RocketgramError,
 )
 
@@ -56,6 +63,7 @@ __all__ = [
     "CatalogError",
     "DelayLine",
     "DownloadError",
+    "Failure",
     "FetchReport",
     "FileAccessError",
     "FlightResult",
@@ -68,6 +76,9 @@ __all__ = [
     "MotorCurve",
     "MotorLookupError",
     "Nomogram",
+    "NomogramRecord",
+    "Results",
+    "ResultsFileError",
     "RocketgramError",
     "Surfaces",
     "Trajectory",
@@ -75,6 +86,7 @@ __all__ = [
     "flight",
     "plot",
     "nomogram",
+    "open_results",
     "read_motor_file",
     "standard_density",
     "surface",

@@ -9,6 +9,7 @@ correspond to a built-in exception also derive from it, so ``except ValueError``
     ├── FileAccessError(RocketgramError, OSError)            a file cannot be read or written
     │   └── MissingFileError(FileAccessError, FileNotFoundError)
     ├── CatalogError(RocketgramError)                        malformed motor file (.path, .line)
+    ├── ResultsFileError(RocketgramError)                    not a results file, corrupt (.path)
     ├── MotorLookupError(RocketgramError, LookupError)       no motor, or several, match a name
     ├── IntegrationError(RocketgramError)                    numerical failure
     └── DownloadError(RocketgramError)                       ThrustCurve.org download failed (.url)
@@ -25,6 +26,7 @@ from rocketgram._core import (
     InvalidValueError,
     MissingFileError,
     MotorLookupError,
+    ResultsFileError,
     RocketgramError,
 )
 
@@ -36,5 +38,6 @@ __all__ = [
     "InvalidValueError",
     "MissingFileError",
     "MotorLookupError",
+    "ResultsFileError",
     "RocketgramError",
 ]

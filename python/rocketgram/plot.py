@@ -76,66 +76,270 @@ def _format_value(v: float) -> str:
     return f"{v:g}"
 
 
-def _motor_title(motor: Motor, nomo: Nomogram) -> str:
-    delays = ", ".join(_format_value(d) for d in motor.delays_s) or "none"
-    if motor.plugged:
-        delays += " (also plugged)" if motor.delays_s else " (plugged)"
+def _mass(kg: float) -> str:
+    """A motor mass in g below 1 kg, else in kg."""
+    return f"{kg * 1e3:.0f} g" if kg < 1.0 else f"{kg:.3f} kg"
+
+
+def _motor_title(motor: Motor) -> str:
+    return f"{motor.manufacturer} {motor.designation}"
+
+
+def _motor_data(motor: Motor, nomo: Nomogram) -> str:
+    """The second title line: the motor's data and how the chart was computed (plain text:
+    mathtext parsing of a new string per page is the slowest part of a catalogue PDF)."""
+    if motor.delays_s:
+        delays = "delays " + ", ".join(_format_value(d) for d in motor.delays_s) + " s"
+        if motor.plugged:
+            delays += " or plugged"
+    else:
+        delays = "plugged (no ejection charge)" if motor.plugged else "no delays listed"
     return (
-        f"{motor.manufacturer} {motor.designation}:  "
-        f"$I_{{tot}}$ = {motor.total_impulse_ns:.1f} N s,  "
-        f"$F_{{avg}}$ = {motor.average_thrust_n:.1f} N,  "
-        f"$t_B$ = {motor.burn_time_s:.2f} s,  "
-        f"$m_p$ = {motor.propellant_mass_kg * 1e3:.0f} g,  "
-        f"loaded {motor.loaded_mass_kg * 1e3:.0f} g,  "
-        f"delays {delays} s\n"
-        f"site {nomo.site_altitude_m:.0f} m, "
-        f"$\\rho$ = {nomo.site_density_kg_m3:.4f} kg/m³, model {nomo.model}"
+        f"class {motor.impulse_class},  total impulse {motor.total_impulse_ns:.1f} N·s,  "
+        f"average thrust {motor.average_thrust_n:.1f} N,  burn time {motor.burn_time_s:.2f} s,  "
+        f"propellant {_mass(motor.propellant_mass_kg)},  "
+        f"loaded {_mass(motor.loaded_mass_kg)},  "
+        f"diameter {motor.diameter_m * 1e3:.0f} mm,  {delays}\n"
+        f"site altitude {nomo.site_altitude_m:.0f} m,  air density "
+        f"{nomo.site_density_kg_m3:.4f} kg/m³,  model {nomo.model}"
     )
 
 
+#: Label font size, pt: legible on an A4 print.
+LABEL_SIZE = 7.0
+
+
 class _Labels:
-    """Greedy label placement: each label goes to the point of its line farthest (in axes
-    fractions) from the labels placed before it, the chart edges and the legend corner."""
+    """Places one label on each level line where it covers neither another line nor a label.
+
+    The main panel is rasterised into cells of a few pixels: a count of line samples per cell
+    (every drawn curve, sampled densely from its Bézier segments) and a mask of cells taken
+    by labels. Each candidate position along a line (its own samples, away from the edges)
+    gets an upright label box rotated to the local tangent; the cost counts the cells it
+    would hide of other lines and of placed labels. The cheapest candidate wins; among equal
+    ones, the one farthest from the labels already placed. The most constrained lines (the
+    fewest candidates) are labelled first.
+    """
+
+    CELL = 3.0  # px at the figure's dpi
 
     def __init__(self, ax: Axes) -> None:
         self.ax = ax
+        self.px_per_pt = ax.figure.dpi / 72.0
+        bbox = ax.get_window_extent()
+        self.x0, self.y0 = float(bbox.x0), float(bbox.y0)
+        self.nx = max(int(bbox.width / self.CELL) + 1, 1)
+        self.ny = max(int(bbox.height / self.CELL) + 1, 1)
+        self.width, self.height = float(bbox.width), float(bbox.height)
+        self.lines = np.zeros((self.ny, self.nx), dtype=np.float32)
+        self.taken = np.zeros((self.ny, self.nx), dtype=bool)
+        self.pending: list[tuple[Any, np.ndarray, str, str, str]] = []
         self.placed: list[tuple[float, float]] = []
 
-    def _to_axes(self, xy: Any) -> Any:
-        display = self.ax.transData.transform(xy)
-        return self.ax.transAxes.inverted().transform(display)
+    def _cells(self, px: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        i = np.floor((px[..., 0] - self.x0) / self.CELL).astype(int)
+        j = np.floor((px[..., 1] - self.y0) / self.CELL).astype(int)
+        ok = (i >= 0) & (i < self.nx) & (j >= 0) & (j < self.ny)
+        return np.clip(i, 0, self.nx - 1), np.clip(j, 0, self.ny - 1), ok
 
-    def add(self, line: LevelLine, color: str, text: str, gid: str) -> None:
-        points = [p.support for p in line.pieces if len(p.support) > 0]
-        if not points:
-            return
-        data = np.concatenate(points)
-        uv = self._to_axes(data)
-        inside = (uv[:, 0] > 0.04) & (uv[:, 0] < 0.96) & (uv[:, 1] > 0.04) & (uv[:, 1] < 0.96)
-        legend = (uv[:, 0] > 0.6) & (uv[:, 1] > 0.7)
-        ok = inside & ~legend
-        if not ok.any():
-            ok = np.ones(len(uv), dtype=bool)
-        score = np.full(len(uv), 1.0)
-        for pu, pv in self.placed:
-            # Labels are wider than tall: weigh horizontal distance less.
-            dist = np.hypot((uv[:, 0] - pu) / 2.0, uv[:, 1] - pv)
-            score = np.minimum(score, dist)
-        score[~ok] = -1.0
-        i = int(np.argmax(score))
-        self.placed.append((float(uv[i, 0]), float(uv[i, 1])))
-        x, y = data[i]
-        self.ax.annotate(
-            text,
-            (x, y),
-            color=color,
-            fontsize=7,
-            ha="center",
-            va="center",
-            gid=gid,
-            bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.85},
-            zorder=6,
+    def _histogram(self, px: np.ndarray, weight: float = 1.0) -> np.ndarray:
+        grid = np.zeros((self.ny, self.nx), dtype=np.float32)
+        if len(px):
+            i, j, ok = self._cells(px)
+            # One count per cell a curve passes, however densely it is sampled there.
+            grid[j[ok], i[ok]] = weight
+        return grid
+
+    def samples(self, line: LevelLine) -> np.ndarray:
+        """Display-space points along the line's Bézier segments, about 1 px apart."""
+        chunks = []
+        to_px = self.ax.transData.transform
+        for piece in line.pieces:
+            control = np.asarray(piece.control, dtype=float)
+            if len(control) == 0:
+                continue
+            cpx = to_px(control.reshape(-1, 2)).reshape(-1, 4, 2)
+            polygon = np.linalg.norm(np.diff(cpx, axis=1), axis=2).sum(axis=1)
+            n = int(min(max(polygon.max(), 4.0), 400.0))
+            t = np.linspace(0.0, 1.0, n)[:, None, None]
+            b = (
+                (1 - t) ** 3 * cpx[None, :, 0]
+                + 3 * (1 - t) ** 2 * t * cpx[None, :, 1]
+                + 3 * (1 - t) * t**2 * cpx[None, :, 2]
+                + t**3 * cpx[None, :, 3]
+            )  # (n, n_seg, 2)
+            chunks.append(b.transpose(1, 0, 2).reshape(-1, 2))
+        return np.concatenate(chunks) if chunks else np.zeros((0, 2))
+
+    def obstacle(self, line: LevelLine, weight: float = 1.0) -> np.ndarray:
+        """Adds a drawn curve that labels should not cover; returns its samples."""
+        px = self.samples(line)
+        self.lines += self._histogram(px, weight)
+        return px
+
+    def curve(self, px: np.ndarray, weight: float = 1.0) -> None:
+        """Adds an obstacle given by display points (dense enough to be continuous)."""
+        if len(px) > 1:
+            d = np.linalg.norm(np.diff(px, axis=0), axis=1)
+            n = np.maximum(np.ceil(d).astype(int), 1)
+            t = np.concatenate([np.linspace(0, 1, k, endpoint=False) for k in n])
+            seg = np.repeat(np.arange(len(n)), n)
+            px = px[seg] + (px[seg + 1] - px[seg]) * t[:, None]
+        self.lines += self._histogram(px, weight)
+
+    def add(self, line: LevelLine, color: str, text: str, gid: str, px: np.ndarray) -> None:
+        """Queues a label for ``line`` (whose samples ``px`` are already obstacles)."""
+        if len(px) > 1:
+            self.pending.append((line, px, color, text, gid))
+
+    def _box(self, text: str, size: float) -> tuple[float, float]:
+        from matplotlib.font_manager import FontProperties
+        from matplotlib.textpath import text_to_path
+
+        w, h, _ = text_to_path.get_text_width_height_descent(
+            text, FontProperties(size=size), ismath=False
         )
+        pad = 1.5 * self.px_per_pt
+        return w * self.px_per_pt + 2 * pad, h * self.px_per_pt + 2 * pad
+
+    #: Label variants tried in order while the best so far still collides: font size (pt),
+    #: whether the label follows the line (else horizontal), offset across the line (in
+    #: label heights; a label beside its line where none fits on it), and whether centres
+    #: are pulled inside the panel (for lines too short to hold a label).
+    VARIANTS = (
+        (LABEL_SIZE, True, 0.0, False),
+        (LABEL_SIZE, False, 0.0, False),
+        (6.0, True, 0.0, False),
+        (6.0, False, 0.0, False),
+        (5.5, True, 0.0, False),
+        (5.5, True, 0.9, False),
+        (5.5, True, -0.9, False),
+        (5.5, False, 0.0, True),
+        (5.5, False, 1.0, True),
+        (5.5, False, -1.0, True),
+    )
+
+    def _candidates(self, px: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Centres along a line (every few px) and the tangent angle there, kept upright."""
+        step = max(int(len(px) / 300), 1)
+        idx = np.arange(2, len(px) - 2, step)
+        if len(idx) == 0:
+            idx = np.arange(len(px))
+        lo = np.clip(idx - 4, 0, len(px) - 1)
+        hi = np.clip(idx + 4, 0, len(px) - 1)
+        tangent = px[hi] - px[lo]
+        angle = np.arctan2(tangent[:, 1], tangent[:, 0])
+        angle = np.where(angle > math.pi / 2, angle - math.pi, angle)
+        angle = np.where(angle < -math.pi / 2, angle + math.pi, angle)
+        return px[idx], angle
+
+    def _inside(self, centre: np.ndarray, angle: np.ndarray, w: float, h: float) -> np.ndarray:
+        """Whether the whole rotated box stays inside the panel."""
+        half_x = 0.5 * (np.abs(np.cos(angle)) * w + np.abs(np.sin(angle)) * h)
+        half_y = 0.5 * (np.abs(np.sin(angle)) * w + np.abs(np.cos(angle)) * h)
+        u = centre[:, 0] - self.x0
+        v = centre[:, 1] - self.y0
+        inside: np.ndarray = (
+            (u - half_x > 2) & (u + half_x < self.width - 2)
+            & (v - half_y > 2) & (v + half_y < self.height - 2)
+        )
+        return inside
+
+    @staticmethod
+    def _box_points(
+        c: np.ndarray, a: np.ndarray, w: float, h: float, nu: int, nv: int, grow: float = 1.0
+    ) -> np.ndarray:
+        """Points filling rotated boxes: shape ``(n_boxes, nu * nv, 2)``."""
+        mu, mv = np.meshgrid(np.linspace(-0.5, 0.5, nu) * grow, np.linspace(-0.5, 0.5, nv) * grow)
+        gu, gv = mu.ravel(), mv.ravel()
+        cos, sin = np.cos(a)[:, None], np.sin(a)[:, None]
+        return np.stack(
+            [
+                c[:, 0:1] + gu * w * cos - gv * h * sin,
+                c[:, 1:2] + gu * w * sin + gv * h * cos,
+            ],
+            axis=-1,
+        )
+
+    def place_all(self) -> None:
+        """Places every queued label (the most constrained line first)."""
+        jobs = []
+        for line, px, color, text, gid in self.pending:
+            centre, angle = self._candidates(px)
+            w, h = self._box(text, LABEL_SIZE)
+            n_inside = int(self._inside(centre, angle, w, h).sum())
+            jobs.append((n_inside, px, centre, angle, color, text, gid))
+        jobs.sort(key=lambda j: j[0])
+        for _, px, centre, angle, color, text, gid in jobs:
+            other_lines = np.maximum(self.lines - self._histogram(px), 0.0)
+            best: tuple[float, Any] | None = None
+            for rank, (size, follow, offset, clamp) in enumerate(self.VARIANTS):
+                w, h = self._box(text, size)
+                a = angle if follow else np.zeros_like(angle)
+                c = centre
+                if offset:
+                    # Across the label's own direction (its "up").
+                    c = c + offset * h * np.column_stack([-np.sin(a), np.cos(a)])
+                if clamp:
+                    lo = np.array([self.x0 + w / 2 + 3, self.y0 + h / 2 + 3])
+                    hi = np.array(
+                        [self.x0 + self.width - w / 2 - 3, self.y0 + self.height - h / 2 - 3]
+                    )
+                    c = np.clip(c, lo, np.maximum(lo, hi))
+                inside = self._inside(c, a, w, h)
+                if not inside.any():
+                    continue
+                c, a = c[inside], a[inside]
+                # A slightly larger box than drawn, sampled finer than a cell along its edges,
+                # so rotated corners cannot slip between samples into a placed label.
+                i, j, ok = self._cells(self._box_points(c, a, w, h, 13, 4, grow=1.15))
+                # Covering a label is all but forbidden; hiding bits of other lines is not.
+                cost = (other_lines[j, i] * ok).sum(axis=1) + 1000.0 * (
+                    self.taken[j, i] & ok
+                ).sum(axis=1)
+                if self.placed:
+                    p = np.asarray(self.placed)
+                    dist = np.min(
+                        np.hypot(c[:, None, 0] - p[None, :, 0], c[:, None, 1] - p[None, :, 1]),
+                        axis=1,
+                    )
+                else:
+                    dist = np.full(len(c), 1e3)
+                # Smaller, unrotated or offset labels only where the preferred one collides.
+                score = cost - np.minimum(dist, 200.0) / 100.0
+                k = int(np.argmin(score))
+                # Later variants must save more than a few covered cells to win.
+                effective = float(cost[k]) + 3.0 * rank
+                if best is None or effective < best[0]:
+                    best = (effective, (c[k], float(a[k]), w, h, size))
+                if cost[k] == 0.0:
+                    break
+            if best is None:
+                # Not even a clamped label fits (a panel smaller than a label).
+                mid = len(centre) // 2
+                w, h = self._box(text, LABEL_SIZE)
+                best = (0.0, (centre[mid], float(angle[mid]), w, h, LABEL_SIZE))
+            ck, ca, w, h, size = best[1]
+            mark = self._box_points(ck[None, :], np.array([ca]), w, h, 17, 5, grow=1.25)[0]
+            mi, mj, mok = self._cells(mark)
+            self.taken[mj[mok], mi[mok]] = True
+            self.placed.append((float(ck[0]), float(ck[1])))
+            x, y = self.ax.transData.inverted().transform(ck)
+            self.ax.text(
+                x,
+                y,
+                text,
+                color=color,
+                fontsize=size,
+                rotation=math.degrees(ca),
+                rotation_mode="anchor",
+                ha="center",
+                va="center",
+                gid=gid,
+                bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.85},
+                zorder=6,
+                clip_on=True,
+            )
 
 
 def _draw_lines(
@@ -143,18 +347,22 @@ def _draw_lines(
     lines: Sequence[LevelLine],
     *,
     color: str,
-    symbol: str,
-    labels: _Labels | None,
+    labels: _Labels,
+    text: Any = None,
     linewidth: float = 1.1,
     linestyle: str = "-",
+    weight: float = 1.0,
 ) -> int:
-    """Draws level lines exactly from their control points; returns the number of paths."""
+    """Draws level lines exactly from their control points and queues their labels
+    (``text(line)``, none if ``text`` is None); returns the number of paths."""
     from matplotlib.patches import PathPatch
 
     count = 0
     for line in lines:
         for path in level_line_path(line):
-            ax.add_patch(
+            # add_artist, not add_patch: the limits are set, and add_patch's data-limit
+            # update (Bézier extrema of every segment) costs more than the drawing.
+            ax.add_artist(
                 PathPatch(
                     path,
                     fill=False,
@@ -166,23 +374,23 @@ def _draw_lines(
                 )
             )
             count += 1
-        if labels is not None:
-            text = f"{symbol} {_format_value(line.target)} {line.unit}"
-            labels.add(line, color, text, gid=f"label:{line.quantity}:{line.target:g}")
+        px = labels.obstacle(line, weight)
+        if text is not None:
+            labels.add(line, color, text(line), f"label:{line.quantity}:{line.target:g}", px)
     return count
 
 
 def _shade_flags(ax: Axes, nomo: Nomogram) -> list[Any]:
-    """Hatches the invalid regions; returns legend handles."""
+    """Shades the invalid regions; returns legend handles."""
     from matplotlib.patches import Patch
 
     s = nomo.surfaces
     mass, k = s.mass_kg, s.k_kg_m
     handles: list[Any] = []
     regions = [
-        (s.no_liftoff, "#404040", "", 0.35, "no liftoff (thrust never exceeds weight)"),
-        (s.low_thrust_to_weight, "#808080", "////", 0.12, "thrust-to-weight < 5 (unsafe)"),
-        (s.high_mach, "#d08000", "\\\\\\\\", 0.12, "max. Mach > 0.8 (constant $c_w$ not credible)"),
+        (s.no_liftoff, "#404040", "", 0.35, "no liftoff: thrust never exceeds weight"),
+        (s.low_thrust_to_weight, "#808080", "////", 0.12, "liftoff thrust/weight < 5: unsafe"),
+        (s.high_mach, "#d08000", "\\\\\\\\", 0.12, "Mach > 0.8: constant Cd not credible"),
     ]
     for mask, color, hatch, alpha, label in regions:
         if not mask.any():
@@ -201,6 +409,17 @@ def _shade_flags(ax: Axes, nomo: Nomogram) -> list[Any]:
     return handles
 
 
+def _k_axis(axis: Any) -> None:
+    """Log ``K`` axis: round 1-2-5 ticks as plain decimals (no 10^n mathtext)."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter, NullLocator
+
+    axis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:.6g}"))
+    # No minor ticks: with the 1-2-5 grid they add nothing but drawing time.
+    axis.set_minor_locator(NullLocator())
+    axis.set_minor_formatter(NullFormatter())
+
+
 def _drag_panels(
     ax_d: Axes, ax_rho: Axes, ax_atm: Axes, nomo: Nomogram, k_lo: float, k_hi: float
 ) -> None:
@@ -212,52 +431,48 @@ def _drag_panels(
     rho_hi = max(rho_hi, 1.05 * rho_site)
     # A c_w levels whose K at any density of the panel lies in the chart.
     acw_levels = _round_levels(k_lo / rho_hi, k_hi / rho_lo, 9)
+    label_box = {"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none"}
 
     # Diameter over c_w: curves A c_w = const.
     cw = np.linspace(0.2, 1.2, 200)
     d_motor_mm = motor.diameter_m * 1e3
     d_lo, d_hi = 0.8 * d_motor_mm, 4.5 * d_motor_mm
-    for acw in acw_levels:
+    for n, acw in enumerate(acw_levels):
         d_mm = np.sqrt(4.0 * acw / (math.pi * cw)) * 1e3
         ax_d.plot(cw, d_mm, color=DRAG_COLOR, linewidth=0.8)
-        inside = np.nonzero((d_mm > d_lo) & (d_mm < d_hi))[0]
+        inside = np.nonzero((d_mm > d_lo * 1.04) & (d_mm < d_hi * 0.96) & (cw < 1.15))[0]
         if len(inside):
-            j = inside[len(inside) // 2]
-            ax_d.annotate(
-                f"{acw * 1e4:g}",
-                (cw[j], d_mm[j]),
-                fontsize=6,
-                color=DRAG_COLOR,
-                ha="center",
-                va="center",
-                bbox={"boxstyle": "round,pad=0.1", "fc": "white", "ec": "none"},
+            # Alternate along the curve so neighbouring labels do not line up.
+            j = inside[int(len(inside) * (0.35 if n % 2 else 0.65))]
+            ax_d.text(
+                cw[j], d_mm[j], f"{acw * 1e4:g}", fontsize=6.5, color=DRAG_COLOR,
+                ha="center", va="center", bbox=label_box, zorder=3,
             )
     ax_d.set_xlim(0.2, 1.2)
     ax_d.set_ylim(d_lo, d_hi)
-    ax_d.set_xlabel("drag coefficient $c_w$")
-    ax_d.set_ylabel("body diameter $d$ (mm)")
-    ax_d.set_title("$A\\,c_w$ (cm²), $A = \\pi d^2/4$", fontsize=8)
+    ax_d.set_xlabel("drag coefficient Cd")
+    ax_d.set_ylabel("body diameter d (mm)")
+    ax_d.set_title("A·Cd in cm², A = π d²/4", fontsize=8)
+    ax_d.tick_params(labelsize=7)
     ax_d.grid(True, linewidth=0.3, alpha=0.5)
 
     # K over rho: rays K = rho A c_w, sharing the K axis with the main panel.
     rho = np.linspace(rho_lo, rho_hi, 50)
     for acw in acw_levels:
         ax_rho.plot(rho, rho * acw, color=DRAG_COLOR, linewidth=0.8)
-        y = rho_hi * acw
-        if k_lo <= y <= k_hi:
-            ax_rho.annotate(
-                f"{acw * 1e4:g}",
-                (rho_hi, y),
-                fontsize=6,
-                color=DRAG_COLOR,
-                ha="right",
-                va="bottom",
+        y = rho_lo * acw
+        if k_lo * 1.05 <= y <= k_hi / 1.15:
+            ax_rho.text(
+                rho_lo + 0.01, y, f"{acw * 1e4:g}", fontsize=6.5, color=DRAG_COLOR,
+                ha="left", va="bottom", zorder=3,
             )
     ax_rho.axvline(rho_site, color=DELAY_COLOR, linestyle="--", linewidth=0.9)
     ax_rho.set_xlim(rho_lo, rho_hi)
-    ax_rho.set_xlabel("air density $\\rho$ (kg/m³)")
-    ax_rho.set_ylabel("$K = \\rho\\,A\\,c_w$ at the site (kg/m)")
-    ax_rho.grid(True, linewidth=0.3, alpha=0.5)
+    ax_rho.set_xlabel("air density ρ (kg/m³)")
+    ax_rho.set_title("A·Cd (cm²) to K = ρ·A·Cd", fontsize=8)
+    ax_rho.tick_params(labelsize=7)
+    ax_rho.tick_params(axis="y", which="both", labelleft=False, labelright=False)
+    ax_rho.grid(True, which="major", linewidth=0.3, alpha=0.5)
 
     # Standard atmosphere above the density panel: site altitude -> density.
     h_top = max(4000.0, nomo.site_altitude_m + 1500.0)
@@ -271,20 +486,24 @@ def _drag_panels(
         linestyle="--",
         linewidth=0.9,
     )
-    ax_atm.annotate(
-        f"site {nomo.site_altitude_m:.0f} m\n$\\rho$ = {rho_site:.3f}",
-        (rho_site, nomo.site_altitude_m / 1e3),
-        xytext=(4, 4),
-        textcoords="offset points",
-        fontsize=6,
-        color=DELAY_COLOR,
+    ax_atm.text(
+        rho_site - 0.01, nomo.site_altitude_m / 1e3 + 0.04 * h_top / 1e3,
+        f"site {nomo.site_altitude_m:.0f} m: ρ = {rho_site:.3f}",
+        fontsize=6.5, color=DELAY_COLOR, ha="right", va="bottom",
     )
     ax_atm.set_xlim(rho_lo, rho_hi)
     ax_atm.set_ylim(0.0, h_top / 1e3)
-    ax_atm.set_ylabel("site altitude (km)")
+    ax_atm.set_ylabel("site altitude (km)", fontsize=8)
     ax_atm.set_title("U.S. Standard Atmosphere 1976", fontsize=8)
-    ax_atm.tick_params(labelbottom=False)
+    ax_atm.tick_params(labelbottom=False, labelsize=7)
     ax_atm.grid(True, linewidth=0.3, alpha=0.5)
+
+
+#: Panel rectangles ``[left, bottom, width, height]`` in figure fractions (A4 landscape).
+_MAIN = (0.395, 0.075, 0.515, 0.655)
+_RHO = (0.225, 0.075, 0.16, 0.655)
+_DIAM = (0.06, 0.075, 0.145, 0.655)
+_ATM = (0.225, 0.785, 0.16, 0.09)
 
 
 def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
@@ -294,12 +513,14 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
     standard-atmosphere curve above it for the site altitude) turns it into ``K``, the
     vertical axis shared with the main panel. Main panel: liftoff mass (linear) by ``K``
     (the surfaces' scale, log by default), green ``h_S`` lines, red ``t_S`` lines, the delay
-    lines with their tolerance bands, the invalid regions shaded, the best-mass curves.
+    lines with their tolerance bands, the invalid regions shaded, the best-mass curves. Each
+    line carries one label placed where it hides no other line or label; the legend above
+    the panel explains colours and shading.
 
     Parameters
     ----------
     nomo : Nomogram
-        From :func:`rocketgram.nomogram`.
+        From :func:`rocketgram.nomogram` or a record of :func:`rocketgram.open_results`.
     fig : matplotlib.figure.Figure, optional
         Drawn into (cleared first); default a new 11.69 x 8.27 in figure.
 
@@ -308,28 +529,29 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
     matplotlib.figure.Figure
         Its main panel is ``fig.axes[0]``.
     """
-    import matplotlib.pyplot as plt
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
     if fig is None:
+        import matplotlib.pyplot as plt
+
         fig = plt.figure(figsize=(11.69, 8.27))
     else:
         fig.clear()
     s = nomo.surfaces
     motor = nomo.motor
     mass, k = s.mass_kg, s.k_kg_m
-    grid = fig.add_gridspec(
-        2, 3, width_ratios=[1.0, 1.0, 4.2], height_ratios=[1.0, 3.6], wspace=0.08, hspace=0.06
-    )
-    ax = fig.add_subplot(grid[1, 2])
-    ax_rho = fig.add_subplot(grid[1, 1], sharey=ax)
-    ax_d = fig.add_subplot(grid[1, 0])
-    ax_atm = fig.add_subplot(grid[0, 1], sharex=ax_rho)
+    ax = fig.add_axes(_MAIN)
+    ax_rho = fig.add_axes(_RHO, sharey=ax)
+    ax_d = fig.add_axes(_DIAM)
+    ax_atm = fig.add_axes(_ATM, sharex=ax_rho)
 
-    ax.set_yscale("log" if s.k_scale == "log" else "linear")
+    log_k = s.k_scale == "log"
+    ax.set_yscale("log" if log_k else "linear")
     ax.set_xlim(mass[0], mass[-1])
     ax.set_ylim(k[0], k[-1])
+    if log_k:
+        _k_axis(ax.yaxis)
 
     handles = _shade_flags(ax, nomo)
     labels = _Labels(ax)
@@ -348,77 +570,69 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
                 zorder=2,
             )
         _draw_lines(
-            ax,
-            [d.early_edge, d.late_edge],
-            color=DELAY_COLOR,
-            symbol="",
-            labels=None,
-            linewidth=0.5,
-            linestyle=":",
+            ax, [d.early_edge, d.late_edge], color=DELAY_COLOR, labels=labels,
+            linewidth=0.5, linestyle=":", weight=0.3,
         )
         _draw_lines(
-            ax,
-            [d.center],
-            color=DELAY_COLOR,
-            symbol="delay",
-            labels=labels,
-            linewidth=1.4,
+            ax, [d.center], color=DELAY_COLOR, labels=labels,
+            text=lambda ln: f"delay {_format_value(ln.target)} s", linewidth=1.4,
             linestyle="--",
         )
 
+    # Plain "500 m" / "12 s" labels: colour and unit say which family (see the legend).
     _draw_lines(
-        ax,
-        nomo.apogee_lines,
-        color=APOGEE_COLOR,
-        symbol="$h_S$",
-        labels=labels,
+        ax, nomo.apogee_lines, color=APOGEE_COLOR, labels=labels,
+        text=lambda ln: f"{_format_value(ln.target)} m",
     )
     _draw_lines(
-        ax,
-        nomo.apex_time_lines,
-        color=APEX_TIME_COLOR,
-        symbol="$t_S$",
-        labels=labels,
+        ax, nomo.apex_time_lines, color=APEX_TIME_COLOR, labels=labels,
+        text=lambda ln: f"{_format_value(ln.target)} s",
     )
 
     for best, color, label in (
-        (nomo.best_mass_apogee, APOGEE_COLOR, "best mass for $h_S$"),
-        (nomo.best_mass_apex_time, APEX_TIME_COLOR, "best mass for $t_S$"),
+        (nomo.best_mass_apogee, APOGEE_COLOR, "mass of the highest apogee, per K"),
+        (nomo.best_mass_apex_time, APEX_TIME_COLOR, "mass of the longest time to apogee, per K"),
     ):
         if len(best) > 1:
             ax.plot(best.mass_kg, best.k_kg_m, color=color, linestyle="-.", linewidth=1.6)
+            labels.curve(ax.transData.transform(np.column_stack([best.mass_kg, best.k_kg_m])))
             handles.append(Line2D([], [], color=color, linestyle="-.", linewidth=1.6, label=label))
+    labels.place_all()
 
-    handles = [
-        Line2D([], [], color=APOGEE_COLOR, label="apogee $h_S$ above the site"),
-        Line2D([], [], color=APEX_TIME_COLOR, label="time to apogee $t_S$ from ignition"),
-        Line2D(
-            [], [], color=DELAY_COLOR, linestyle="--", label="delay $t_S - t_B$ = sold delay"
-        ),
-        Patch(
-            facecolor=DELAY_COLOR,
-            alpha=0.2,
-            label=f"delay band ±{nomo.delay_lines[0].tolerance_s:g} s"
-            if nomo.delay_lines
-            else "delay band",
-        ),
-        *handles,
+    families: list[Any] = [
+        Line2D([], [], color=APOGEE_COLOR, label="apogee above the site (m)"),
+        Line2D([], [], color=APEX_TIME_COLOR, label="time to apogee from ignition (s)"),
     ]
-    ax.legend(handles=handles, loc="upper right", fontsize=7, framealpha=0.9)
+    if nomo.delay_lines:
+        tolerance = nomo.delay_lines[0].tolerance_s
+        families += [
+            Line2D(
+                [], [], color=DELAY_COLOR, linestyle="--",
+                label="sold delay: ejection exactly at apogee",
+            ),
+            Patch(
+                facecolor=DELAY_COLOR, alpha=0.2, edgecolor=DELAY_COLOR, linestyle=":",
+                label=f"delay ±{tolerance:g} s: ejection within {tolerance:g} s of apogee",
+            ),
+        ]
+    handles = families + handles
+    fig.legend(
+        handles=handles,
+        loc="lower left",
+        bbox_to_anchor=(_MAIN[0], _MAIN[1] + _MAIN[3] + 0.058, _MAIN[2], 0.09),
+        mode="expand",
+        ncol=2,
+        fontsize=7,
+        frameon=False,
+        handlelength=2.4,
+        borderaxespad=0.0,
+    )
 
-    ax.set_xlabel("liftoff mass $m$, motor loaded (kg)")
-    ax.tick_params(labelleft=False, left=True, right=True, labelright=True)
+    ax.set_xlabel("liftoff mass m with the loaded motor (kg)")
+    ax.tick_params(labelleft=False, left=True, right=True, labelright=True, labelsize=7.5)
     ax.yaxis.set_label_position("right")
-    ax.set_ylabel("$K = \\rho\\,A\\,c_w$ at the site (kg/m)")
-    if s.k_scale == "log":
-        from matplotlib.ticker import LogFormatterSciNotation
-
-        ax.yaxis.set_minor_formatter(
-            LogFormatterSciNotation(labelOnlyBase=False, minor_thresholds=(2, 0.4))
-        )
-        ax.tick_params(axis="y", which="minor", labelsize=7)
-    ax.grid(True, which="major", linewidth=0.3, alpha=0.5)
-    ax.grid(True, which="minor", linewidth=0.2, alpha=0.3)
+    ax.set_ylabel("K = ρ·A·Cd at the site (kg/m)")
+    ax.grid(True, which="major", linewidth=0.35, alpha=0.5)
     mp = motor.propellant_mass_kg
 
     def to_m0(m: Any) -> Any:
@@ -429,17 +643,14 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
 
     top = ax.secondary_xaxis("top", functions=(to_m0, to_m))
     top.set_xlabel(
-        f"burnt-out mass $m_0 = m - m_p$ (kg), $m_p$ = {mp * 1e3:.0f} g", fontsize=8
+        "burnt-out mass m₀ = m − mₚ (kg), mₚ = propellant", fontsize=8
     )
     top.tick_params(labelsize=7)
 
     _drag_panels(ax_d, ax_rho, ax_atm, nomo, float(k[0]), float(k[-1]))
-    ax_rho.tick_params(labelleft=False)
-    ax_rho.set_ylabel("")
-    ax_d.set_ylabel("body diameter $d$ (mm)")
 
-    fig.suptitle(_motor_title(motor, nomo), fontsize=10)
-    fig.subplots_adjust(left=0.06, right=0.93, bottom=0.08, top=0.86)
+    fig.text(0.06, 0.958, _motor_title(motor), fontsize=14, weight="bold", va="baseline")
+    fig.text(0.06, 0.945, _motor_data(motor, nomo), fontsize=8.5, va="top", linespacing=1.45)
     return fig
 
 

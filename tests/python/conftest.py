@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 from pathlib import Path
 
 import pytest
@@ -19,6 +20,18 @@ def catalog_dir() -> Path:
     if not path.is_dir():
         pytest.fail(f"no catalogue at {path}; set ROCKETGRAM_CATALOG")
     return path
+
+
+def cli_binary() -> Path | None:
+    """The ``rocketgram`` CLI: ``$ROCKETGRAM_CLI``, else a cargo build, else on ``PATH``."""
+    candidates = [os.environ.get("ROCKETGRAM_CLI")]
+    target = os.environ.get("CARGO_TARGET_DIR", str(REPO / "target"))
+    candidates += [str(Path(target) / p / "rocketgram") for p in ("debug", "release")]
+    candidates.append(shutil.which("rocketgram"))
+    for c in candidates:
+        if c and Path(c).is_file():
+            return Path(c)
+    return None
 
 
 @pytest.fixture(scope="session")

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -14,7 +12,7 @@ import numpy as np
 import pytest
 
 import rocketgram
-from conftest import REPO, catalog_dir
+from conftest import catalog_dir, cli_binary
 
 G0 = 9.80665
 
@@ -90,17 +88,6 @@ def test_body_drag_uses_site_density(j350w: rocketgram.Motor) -> None:
     area = math.pi * 0.12**2 / 4
     assert r.site_density_kg_m3 == pytest.approx(1.225, rel=1e-4)
     assert r.k_site_kg_m == pytest.approx(r.site_density_kg_m3 * area * 0.75, rel=1e-12)
-
-
-def cli_binary() -> Path | None:
-    candidates = [os.environ.get("ROCKETGRAM_CLI")]
-    target = os.environ.get("CARGO_TARGET_DIR", str(REPO / "target"))
-    candidates += [str(Path(target) / p / "rocketgram") for p in ("debug", "release")]
-    candidates.append(shutil.which("rocketgram"))
-    for c in candidates:
-        if c and Path(c).is_file():
-            return Path(c)
-    return None
 
 
 @pytest.mark.parametrize("model", ["atmosphere", "curve", "fm"])

@@ -15,6 +15,11 @@
 //!   fidelity and the [`Nomogram`] itself (surfaces, level lines with support and Bézier control
 //!   points, delay lines, best-mass curves).
 //!
+//! - Motors whose nomogram failed are recorded too, one JSON message each on topic
+//!   [`FAILURE_TOPIC`] (schema [`FAILURE_SCHEMA_NAME`], a [`FailureRecord`]: the motor and the
+//!   error). The channel exists only in files with failures; readers of the nomogram topic
+//!   skip it.
+//!
 //! Readers must check `schema_version`; a change of meaning or a removed field bumps it, a new
 //! optional field does not. [`NomogramWriter`] writes to a temporary file beside the target and
 //! renames it on [`NomogramWriter::finish`]: an interrupted run leaves no file under the final
@@ -46,6 +51,10 @@ pub const SCHEMA_VERSION: u32 = 1;
 pub const NOMOGRAM_TOPIC: &str = "/nomogram";
 /// Name of the schema record of the nomogram channel.
 pub const SCHEMA_NAME: &str = "rocketgram.NomogramRecord";
+/// Topic of the failure messages (motors whose nomogram could not be computed or written).
+pub const FAILURE_TOPIC: &str = "/failure";
+/// Name of the schema record of the failure channel.
+pub const FAILURE_SCHEMA_NAME: &str = "rocketgram.FailureRecord";
 /// Message encoding of the nomogram channel.
 pub const MESSAGE_ENCODING: &str = "json";
 /// Schema encoding of the nomogram channel.
@@ -77,6 +86,45 @@ pub struct NomogramRecord {
     pub worst_rel_deviation: f64,
     /// The nomogram.
     pub nomogram: Nomogram,
+}
+
+/// A motor of the run whose nomogram is missing from the file, and why.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct FailureRecord {
+    /// [`SCHEMA_VERSION`] of the writer.
+    pub schema_version: u32,
+    /// Manufacturer name.
+    pub manufacturer: String,
+    /// Designation, e.g. `J350W`.
+    pub designation: String,
+    /// ThrustCurve.org motor id, when the catalogue metadata has one.
+    pub motor_id: Option<String>,
+    /// File name of the selected data file.
+    pub source_file: String,
+    /// The error, as the run reported it.
+    pub error: String,
+}
+
+impl FailureRecord {
+    /// The failure of a catalogue motor.
+    #[must_use]
+    pub fn new(motor: &CatalogMotor, error: String) -> Self {
+        Self {
+            schema_version: SCHEMA_VERSION,
+            manufacturer: motor.manufacturer.clone(),
+            designation: motor.designation.clone(),
+            motor_id: motor.motor_id.clone(),
+            source_file: file_name(&motor.selected().path),
+            error,
+        }
+    }
+}
+
+/// The file name of `path` (empty if it has none).
+fn file_name(path: &Path) -> String {
+    path.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
 }
 
 /// The motor: description, derived values and where the data come from.
@@ -264,11 +312,7 @@ pub fn nomogram_record(
             simfile_id: curve.simfile_id.clone(),
             data_source: curve.source,
             format: curve.format,
-            source_file: curve
-                .path
-                .file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default(),
+            source_file: file_name(&curve.path),
             source_sha256: hex(&Sha256::digest(&bytes)),
             diameter_m: core_motor.diameter_m,
             length_m: core_motor.length_m,
@@ -373,6 +417,16 @@ pub fn record_schema() -> serde_json::Value {
     serde_json::to_value(schema).unwrap_or_default()
 }
 
+/// The JSON Schema of [`FailureRecord`] (as [`record_schema`]).
+#[must_use]
+pub fn failure_schema() -> serde_json::Value {
+    let generator = schemars::generate::SchemaSettings::draft2020_12()
+        .with(|s| s.inline_subschemas = true)
+        .into_generator();
+    let schema = generator.into_root_schema_for::<FailureRecord>();
+    serde_json::to_value(schema).unwrap_or_default()
+}
+
 /// Where a record went in the file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct WrittenMessage {
@@ -404,6 +458,9 @@ pub struct NomogramWriter {
     path: PathBuf,
     channel_id: u16,
     messages: u32,
+    /// The failure channel, added with the first failure.
+    failure_channel: Option<u16>,
+    failures: u32,
 }
 
 impl std::fmt::Debug for NomogramWriter {
@@ -470,6 +527,8 @@ impl NomogramWriter {
             path: path.to_owned(),
             channel_id,
             messages: 0,
+            failure_channel: None,
+            failures: 0,
         })
     }
 
@@ -505,6 +564,53 @@ impl NomogramWriter {
             .map_err(|e| bad(format!("cannot write: {e}")))?;
         self.messages += 1;
         Ok(WrittenMessage { index, log_time_ns })
+    }
+
+    /// Records a motor whose nomogram is not in the file (topic [`FAILURE_TOPIC`]). Its log
+    /// time is that of the next nomogram message, so replay order is catalogue order.
+    ///
+    /// # Errors
+    /// [`Error::Results`] if the failure cannot be encoded or written.
+    pub fn write_failure(&mut self, failure: &FailureRecord) -> Result<()> {
+        let bad = |reason: String| Error::Results {
+            path: self.path.clone(),
+            reason: format!(
+                "failure record of {} ({}): {reason}",
+                failure.designation, failure.manufacturer
+            ),
+        };
+        let channel_id = match self.failure_channel {
+            Some(id) => id,
+            None => {
+                let schema = serde_json::to_vec(&failure_schema())
+                    .map_err(|e| bad(format!("cannot encode the JSON Schema: {e}")))?;
+                let schema_id = self
+                    .writer
+                    .add_schema(FAILURE_SCHEMA_NAME, SCHEMA_ENCODING, &schema)
+                    .map_err(|e| bad(format!("cannot write the schema: {e}")))?;
+                let metadata =
+                    BTreeMap::from([("schema_version".to_owned(), SCHEMA_VERSION.to_string())]);
+                let id = self
+                    .writer
+                    .add_channel(schema_id, FAILURE_TOPIC, MESSAGE_ENCODING, &metadata)
+                    .map_err(|e| bad(format!("cannot write the channel: {e}")))?;
+                self.failure_channel = Some(id);
+                id
+            }
+        };
+        let data = serde_json::to_vec(failure).map_err(|e| bad(format!("cannot encode: {e}")))?;
+        let log_time_ns = u64::from(self.messages) * 1_000_000_000;
+        let header = mcap::records::MessageHeader {
+            channel_id,
+            sequence: self.failures,
+            log_time: log_time_ns,
+            publish_time: log_time_ns,
+        };
+        self.writer
+            .write_to_known_channel(&header, &data)
+            .map_err(|e| bad(format!("cannot write: {e}")))?;
+        self.failures += 1;
+        Ok(())
     }
 
     /// Messages written so far.
@@ -693,8 +799,31 @@ impl ResultsFile {
             stream,
             index: 0,
             failed: false,
+            failures: Vec::new(),
         })
     }
+
+    /// Every record of the file: the nomograms and the failures, each in file order.
+    ///
+    /// # Errors
+    /// As [`ResultsFile::records`], for failure messages too.
+    pub fn contents(&self) -> Result<Contents> {
+        let mut records = self.records()?;
+        let nomograms = records.by_ref().collect::<Result<Vec<_>>>()?;
+        Ok(Contents {
+            nomograms,
+            failures: records.failures,
+        })
+    }
+}
+
+/// What a results file holds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Contents {
+    /// The nomograms, in file order.
+    pub nomograms: Vec<NomogramRecord>,
+    /// The motors whose nomogram failed, in file order.
+    pub failures: Vec<FailureRecord>,
 }
 
 /// Iterator over the records of a [`ResultsFile`].
@@ -703,6 +832,7 @@ pub struct Records<'a> {
     stream: mcap::MessageStream<'a>,
     index: usize,
     failed: bool,
+    failures: Vec<FailureRecord>,
 }
 
 impl std::fmt::Debug for Records<'_> {
@@ -731,6 +861,37 @@ impl Records<'_> {
         Error::Results {
             path: self.path.to_owned(),
             reason,
+        }
+    }
+
+    /// The failures passed over so far (all of them once the iterator is exhausted).
+    #[must_use]
+    pub fn failures(&self) -> &[FailureRecord] {
+        &self.failures
+    }
+
+    fn decode_failure(&self, channel: &mcap::Channel<'_>, data: &[u8]) -> Result<FailureRecord> {
+        let index = self.failures.len();
+        let schema_ok = channel
+            .schema
+            .as_ref()
+            .is_some_and(|s| s.name == FAILURE_SCHEMA_NAME && s.encoding == SCHEMA_ENCODING);
+        if channel.message_encoding != MESSAGE_ENCODING || !schema_ok {
+            return Err(self.error(format!(
+                "failure message {index}: topic {FAILURE_TOPIC} has encoding `{}` and schema \
+                 `{}`; expected `{MESSAGE_ENCODING}` and `{FAILURE_SCHEMA_NAME}`",
+                channel.message_encoding,
+                channel.schema.as_ref().map_or("", |s| s.name.as_str())
+            )));
+        }
+        match serde_json::from_slice::<FailureRecord>(data) {
+            Ok(f) if f.schema_version == SCHEMA_VERSION => Ok(f),
+            Ok(f) => Err(self.error(format!(
+                "failure message {index} (motor {}): schema version {}, this rocketgram reads \
+                 version {SCHEMA_VERSION}",
+                f.designation, f.schema_version
+            ))),
+            Err(e) => Err(self.error(format!("failure message {index}: malformed record: {e}"))),
         }
     }
 
@@ -780,6 +941,13 @@ impl Iterator for Records<'_> {
                     )));
                 }
             };
+            if message.channel.topic == FAILURE_TOPIC {
+                match self.decode_failure(&message.channel, &message.data) {
+                    Ok(f) => self.failures.push(f),
+                    Err(e) => return Some(Err(e)),
+                }
+                continue;
+            }
             if message.channel.topic != NOMOGRAM_TOPIC {
                 continue;
             }
@@ -810,4 +978,12 @@ impl Iterator for Records<'_> {
 /// See [`ResultsFile::open`] and [`ResultsFile::records`]; the first bad record stops the read.
 pub fn read_results(path: &Path) -> Result<Vec<NomogramRecord>> {
     ResultsFile::open(path)?.records()?.collect()
+}
+
+/// Reads every record of a results file: nomograms and failures.
+///
+/// # Errors
+/// See [`ResultsFile::open`] and [`ResultsFile::contents`].
+pub fn read_contents(path: &Path) -> Result<Contents> {
+    ResultsFile::open(path)?.contents()
 }

@@ -7,6 +7,7 @@
 //! ├── FileAccessError(RocketgramError, OSError)        a file or folder cannot be read/written
 //! │   └── MissingFileError(FileAccessError, FileNotFoundError)   it does not exist
 //! ├── CatalogError(RocketgramError)                    a malformed motor/metadata file (.path, .line)
+//! ├── ResultsFileError(RocketgramError)                not a results file, or a corrupt one (.path)
 //! ├── MotorLookupError(RocketgramError, LookupError)   no motor, or several, match a name
 //! ├── IntegrationError(RocketgramError)                numerical failure (divergence, no apex)
 //! └── DownloadError(RocketgramError)                   the ThrustCurve.org download failed (.url)
@@ -38,6 +39,8 @@ pub enum Class {
     MissingFile,
     /// `CatalogError`.
     Catalog,
+    /// `ResultsFileError`.
+    ResultsFile,
     /// `MotorLookupError`.
     MotorLookup,
     /// `IntegrationError`.
@@ -47,18 +50,20 @@ pub enum Class {
 }
 
 /// Every class, in the order they are added to the module.
-pub const ALL_CLASSES: [Class; 8] = [
+pub const ALL_CLASSES: [Class; 9] = [
     Class::Base,
     Class::InvalidValue,
     Class::FileAccess,
     Class::MissingFile,
     Class::Catalog,
+    Class::ResultsFile,
     Class::MotorLookup,
     Class::Integration,
     Class::Download,
 ];
 
-static TYPES: [PyOnceLock<Py<PyType>>; 8] = [
+static TYPES: [PyOnceLock<Py<PyType>>; 9] = [
+    PyOnceLock::new(),
     PyOnceLock::new(),
     PyOnceLock::new(),
     PyOnceLock::new(),
@@ -78,6 +83,7 @@ impl Class {
             Self::FileAccess => "FileAccessError",
             Self::MissingFile => "MissingFileError",
             Self::Catalog => "CatalogError",
+            Self::ResultsFile => "ResultsFileError",
             Self::MotorLookup => "MotorLookupError",
             Self::Integration => "IntegrationError",
             Self::Download => "DownloadError",
@@ -94,6 +100,7 @@ impl Class {
             Self::MotorLookup => 5,
             Self::Integration => 6,
             Self::Download => 7,
+            Self::ResultsFile => 8,
         }
     }
 
@@ -110,6 +117,11 @@ impl Class {
             Self::Catalog => {
                 "A motor data file or catalogue metadata file is malformed, or a folder holds no \
                  motor files. `path` is the file, `line` the 1-based line (None if unknown)."
+            }
+            Self::ResultsFile => {
+                "A file given as a results file is not one: not MCAP, no nomogram channel of \
+                 the expected schema, another schema version, or corrupt data. `path` is the \
+                 file; the message says what is wrong (and which message, which motor)."
             }
             Self::MotorLookup => {
                 "No motor of the catalogue, or more than one, matches the name given; the \
@@ -130,6 +142,7 @@ impl Class {
         match self {
             Self::InvalidValue => &["parameter"],
             Self::Catalog => &["path", "line"],
+            Self::ResultsFile => &["path"],
             Self::Download => &["url"],
             Self::Base
             | Self::FileAccess
@@ -150,7 +163,9 @@ impl Class {
                 py.get_type::<PyFileNotFoundError>(),
             ],
             Self::MotorLookup => vec![base(Self::Base)?, py.get_type::<PyLookupError>()],
-            Self::Catalog | Self::Integration | Self::Download => vec![base(Self::Base)?],
+            Self::Catalog | Self::ResultsFile | Self::Integration | Self::Download => {
+                vec![base(Self::Base)?]
+            }
         };
         PyTuple::new(py, bases)
     }
@@ -298,11 +313,16 @@ impl PyRocketgramError {
                         Args::Os(errno, source.to_string(), path.display().to_string()),
                     )
                 }
-                // A results file that is not ours (or not MCAP) is malformed input, like a bad
-                // motor file: the same exception, with the path.
                 IoE::Results { path, .. } => {
-                    attrs.extend(catalog_attrs(py, path, None)?);
-                    (Class::Catalog, Args::Message(message))
+                    attrs.push((
+                        "path",
+                        path.display()
+                            .to_string()
+                            .into_pyobject(py)?
+                            .into_any()
+                            .unbind(),
+                    ));
+                    (Class::ResultsFile, Args::Message(message))
                 }
                 IoE::NoCatalog { searched } => {
                     attrs.push(("path", searched.into_pyobject(py)?.into_any().unbind()));

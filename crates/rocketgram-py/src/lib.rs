@@ -11,6 +11,7 @@ mod error;
 mod flight;
 mod motor;
 mod nomogram;
+mod results;
 
 use pyo3::prelude::*;
 
@@ -26,6 +27,8 @@ mod _core {
         PyBestMass, PyDelayLine, PyLevelLine, PyLinePiece, PyNomogram, PySurfaces, nomogram,
         surface,
     };
+    #[pymodule_export]
+    use super::results::{PyFailure, PyNomogramRecord, PyResults, open_results};
 
     use super::*;
     use rocketgram_core::nomogram::{FLAG_HIGH_MACH, FLAG_LOW_THRUST_TO_WEIGHT, FLAG_NO_LIFTOFF};

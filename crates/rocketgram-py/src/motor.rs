@@ -5,11 +5,12 @@ use std::path::PathBuf;
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use rocketgram_core::{ImpulseClass, MassCurve, ThrustCurve};
+use rocketgram_core::{Delays, ImpulseClass, MassCurve, ThrustCurve};
 use rocketgram_io::MotorFile;
 use rocketgram_io::catalog::{Catalog, CatalogCurve, CatalogMotor, Filter};
 use rocketgram_io::fetch::{FetchOptions, FetchReport, fetch_catalog};
 use rocketgram_io::metadata::DataSource;
+use rocketgram_io::results::MotorRecord;
 
 use crate::arrays::{matrix, vector};
 use crate::error::{PyRocketgramError, invalid};
@@ -180,6 +181,60 @@ impl PyMotor {
             motor_type: m.motor_type.clone(),
             motor_id: m.motor_id.clone(),
             curves,
+        })
+    }
+
+    /// The motor of a results-file record; its one curve is the data file the run used
+    /// (`path` is the file name the record gives, without its folder).
+    pub(crate) fn from_record(
+        py: Python<'_>,
+        r: &MotorRecord,
+    ) -> std::result::Result<Self, PyRocketgramError> {
+        let points: Vec<(f64, f64)> = r
+            .thrust_curve
+            .time_s
+            .iter()
+            .copied()
+            .zip(r.thrust_curve.thrust_n.iter().copied())
+            .collect();
+        let curve = ThrustCurve::new(&points)?;
+        let motor = rocketgram_core::Motor {
+            designation: r.designation.clone(),
+            manufacturer: r.manufacturer.clone(),
+            diameter_m: r.diameter_m,
+            length_m: r.length_m,
+            propellant_mass_kg: r.propellant_mass_kg,
+            loaded_mass_kg: r.loaded_mass_kg,
+            delays: Delays {
+                seconds: r.delays_s.clone(),
+                plugged: r.plugged,
+            },
+            curve: curve.clone(),
+            mass_curve: None,
+        };
+        motor.validate()?;
+        let file = PyMotorCurve {
+            path: r.source_file.clone(),
+            format: r.format.name(),
+            source: r.data_source.name(),
+            selected: true,
+            impulse_class: curve.impulse_class().to_string(),
+            warnings: Vec::new(),
+            propellant_mass_kg: r.propellant_mass_kg,
+            loaded_mass_kg: r.loaded_mass_kg,
+            curve,
+            mass_curve: None,
+        };
+        Ok(Self {
+            motor,
+            common_name: r.common_name.clone(),
+            manufacturer_abbrev: r.manufacturer_abbrev.clone(),
+            impulse_class: r.impulse_class.clone(),
+            motor_type: None,
+            motor_id: r.motor_id.clone(),
+            curves: vec![
+                Py::new(py, file).map_err(|e| PyRocketgramError::Internal(e.to_string()))?,
+            ],
         })
     }
 

@@ -529,36 +529,70 @@ pub fn nomogram(
         let nomo = core_nomogram::nomogram(core_motor, &model, &options)?;
         Ok((model, nomo))
     })?;
-    Ok(PyNomogram {
-        model: model_name(model.model()),
-        site_altitude_m: site_altitude,
-        temperature_offset_k: temperature_offset,
-        site_density_kg_m3: model.site_density_kg_m3(),
-        surfaces: Py::new(
-            py,
-            PySurfaces {
-                inner: nomo.surfaces,
-            },
-        )?,
-        apogee_lines: level_lines(py, nomo.apogee_lines)?,
-        apex_time_lines: level_lines(py, nomo.apex_time_lines)?,
-        delay_lines: nomo
-            .delay_lines
-            .into_iter()
-            .map(|d| delay_line(py, d))
-            .collect::<PyResult<_>>()?,
-        best_mass_apogee: Py::new(
-            py,
-            PyBestMass {
-                inner: nomo.best_mass_apogee,
-            },
-        )?,
-        best_mass_apex_time: Py::new(
-            py,
-            PyBestMass {
-                inner: nomo.best_mass_apex_time,
-            },
-        )?,
-        motor: motor.unbind(),
-    })
+    PyNomogram::build(
+        py,
+        motor.unbind(),
+        Site {
+            model: model_name(model.model()),
+            altitude_m: site_altitude,
+            temperature_offset_k: temperature_offset,
+            density_kg_m3: model.site_density_kg_m3(),
+        },
+        nomo,
+    )
+}
+
+/// How a nomogram was computed, as `Nomogram` reports it.
+pub(crate) struct Site {
+    /// Model level name.
+    pub model: &'static str,
+    /// Site altitude, m.
+    pub altitude_m: f64,
+    /// Temperature offset of the day, K.
+    pub temperature_offset_k: f64,
+    /// Air density at the site, kg/m³.
+    pub density_kg_m3: f64,
+}
+
+impl PyNomogram {
+    /// The Python object of a computed nomogram (from `nomogram()` or a results file).
+    pub(crate) fn build(
+        py: Python<'_>,
+        motor: Py<PyMotor>,
+        site: Site,
+        nomo: core_nomogram::Nomogram,
+    ) -> PyResult<Self> {
+        Ok(Self {
+            model: site.model,
+            site_altitude_m: site.altitude_m,
+            temperature_offset_k: site.temperature_offset_k,
+            site_density_kg_m3: site.density_kg_m3,
+            surfaces: Py::new(
+                py,
+                PySurfaces {
+                    inner: nomo.surfaces,
+                },
+            )?,
+            apogee_lines: level_lines(py, nomo.apogee_lines)?,
+            apex_time_lines: level_lines(py, nomo.apex_time_lines)?,
+            delay_lines: nomo
+                .delay_lines
+                .into_iter()
+                .map(|d| delay_line(py, d))
+                .collect::<PyResult<_>>()?,
+            best_mass_apogee: Py::new(
+                py,
+                PyBestMass {
+                    inner: nomo.best_mass_apogee,
+                },
+            )?,
+            best_mass_apex_time: Py::new(
+                py,
+                PyBestMass {
+                    inner: nomo.best_mass_apex_time,
+                },
+            )?,
+            motor,
+        })
+    }
 }

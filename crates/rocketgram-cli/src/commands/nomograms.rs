@@ -3,7 +3,8 @@
 //!
 //! Motors are handed out in catalogue order to as many feeder threads as the pool has threads;
 //! each feeder runs one nomogram at a time on the rayon pool (whose threads also share the work
-//! inside each nomogram). Results go to this thread, which writes them in catalogue order. A
+//! inside each nomogram). Results go to this thread, which writes them in catalogue order
+//! (a failed motor as a failure record). A
 //! feeder does not start a motor more than [`window`] places ahead of the last one written, so
 //! at most that many finished nomograms wait in memory, whatever the catalogue size.
 
@@ -22,7 +23,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rocketgram_core::ImpulseClass;
 use rocketgram_core::nomogram::NomogramOptions;
 use rocketgram_io::catalog::{Catalog, CatalogMotor, Filter};
-use rocketgram_io::results::{NomogramRecord, NomogramWriter, nomogram_record};
+use rocketgram_io::results::{FailureRecord, NomogramRecord, NomogramWriter, nomogram_record};
 use serde::Serialize;
 
 use super::catalog::{self, parse_class};
@@ -304,6 +305,11 @@ pub fn run(
                             "failed: {} ({}): {e}",
                             motor.designation, motor.manufacturer
                         ));
+                        // The results file says which motors are missing, and why.
+                        if let Err(w) = writer.write_failure(&FailureRecord::new(motor, e.clone()))
+                        {
+                            bar.println(format!("{w}"));
+                        }
                         entry.error = Some(e);
                     }
                 }
