@@ -10,6 +10,7 @@ functions never call ``plt.show()``; they return the Figure (or Axes) to save or
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
@@ -109,6 +110,19 @@ def _motor_data(motor: Motor, nomo: Nomogram) -> str:
 LABEL_SIZE = 7.0
 
 
+@functools.lru_cache(maxsize=4096)
+def _text_size_pt(text: str, size: float) -> tuple[float, float]:
+    """Width and height of a one-line label in the default font, pt (the same few hundred
+    labels recur on every page of a catalogue)."""
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.textpath import text_to_path
+
+    w, h, _ = text_to_path.get_text_width_height_descent(
+        text, FontProperties(size=size), ismath=False
+    )
+    return float(w), float(h)
+
+
 class _Labels:
     """Places one label on each level line where it covers neither another line nor a label.
 
@@ -193,12 +207,7 @@ class _Labels:
             self.pending.append((line, px, color, text, gid))
 
     def _box(self, text: str, size: float) -> tuple[float, float]:
-        from matplotlib.font_manager import FontProperties
-        from matplotlib.textpath import text_to_path
-
-        w, h, _ = text_to_path.get_text_width_height_descent(
-            text, FontProperties(size=size), ismath=False
-        )
+        w, h = _text_size_pt(text, size)
         pad = 1.5 * self.px_per_pt
         return w * self.px_per_pt + 2 * pad, h * self.px_per_pt + 2 * pad
 
@@ -221,7 +230,7 @@ class _Labels:
 
     def _candidates(self, px: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Centres along a line (every few px) and the tangent angle there, kept upright."""
-        step = max(int(len(px) / 300), 1)
+        step = max(int(len(px) / 160), 1)
         idx = np.arange(2, len(px) - 2, step)
         if len(idx) == 0:
             idx = np.arange(len(px))
@@ -274,6 +283,8 @@ class _Labels:
             other_lines = np.maximum(self.lines - self._histogram(px), 0.0)
             best: tuple[float, Any] | None = None
             for rank, (size, follow, offset, clamp) in enumerate(self.VARIANTS):
+                if (offset or clamp) and best is not None and best[0] < 1000.0:
+                    break  # off-line labels only where every on-line one hides a label
                 w, h = self._box(text, size)
                 a = angle if follow else np.zeros_like(angle)
                 c = centre
@@ -402,7 +413,7 @@ def _shade_flags(ax: Axes, nomo: Nomogram) -> list[Any]:
             levels=[0.5, 1.5],
             colors=[color],
             alpha=alpha,
-            hatches=[hatch] if hatch else None,
+            hatches=[hatch or None],
             zorder=1,
         )
         handles.append(Patch(facecolor=color, alpha=max(alpha, 0.3), hatch=hatch, label=label))
@@ -418,6 +429,11 @@ def _k_axis(axis: Any) -> None:
     # No minor ticks: with the 1-2-5 grid they add nothing but drawing time.
     axis.set_minor_locator(NullLocator())
     axis.set_minor_formatter(NullFormatter())
+
+
+def _panel_title(ax: Axes, text: str) -> None:
+    """A title above a panel (``set_title`` re-measures the tick labels on every draw)."""
+    ax.text(0.5, 1.012, text, transform=ax.transAxes, ha="center", va="bottom", fontsize=8)
 
 
 def _drag_panels(
@@ -452,7 +468,9 @@ def _drag_panels(
     ax_d.set_ylim(d_lo, d_hi)
     ax_d.set_xlabel("drag coefficient Cd")
     ax_d.set_ylabel("body diameter d (mm)")
-    ax_d.set_title("A·Cd in cm², A = π d²/4", fontsize=8)
+    _panel_title(ax_d, "A·Cd in cm², A = π d²/4")
+    ax_d.xaxis.set_label_coords(0.5, -0.046)
+    ax_d.yaxis.set_label_coords(-0.2, 0.5)
     ax_d.tick_params(labelsize=7)
     ax_d.grid(True, linewidth=0.3, alpha=0.5)
 
@@ -469,7 +487,8 @@ def _drag_panels(
     ax_rho.axvline(rho_site, color=DELAY_COLOR, linestyle="--", linewidth=0.9)
     ax_rho.set_xlim(rho_lo, rho_hi)
     ax_rho.set_xlabel("air density ρ (kg/m³)")
-    ax_rho.set_title("A·Cd (cm²) to K = ρ·A·Cd", fontsize=8)
+    _panel_title(ax_rho, "A·Cd (cm²) to K = ρ·A·Cd")
+    ax_rho.xaxis.set_label_coords(0.5, -0.046)
     ax_rho.tick_params(labelsize=7)
     ax_rho.tick_params(axis="y", which="both", labelleft=False, labelright=False)
     ax_rho.grid(True, which="major", linewidth=0.3, alpha=0.5)
@@ -494,7 +513,8 @@ def _drag_panels(
     ax_atm.set_xlim(rho_lo, rho_hi)
     ax_atm.set_ylim(0.0, h_top / 1e3)
     ax_atm.set_ylabel("site altitude (km)", fontsize=8)
-    ax_atm.set_title("U.S. Standard Atmosphere 1976", fontsize=8)
+    _panel_title(ax_atm, "U.S. Standard Atmosphere 1976")
+    ax_atm.yaxis.set_label_coords(-0.115, 0.5)
     ax_atm.tick_params(labelbottom=False, labelsize=7)
     ax_atm.grid(True, linewidth=0.3, alpha=0.5)
 
@@ -504,6 +524,28 @@ _MAIN = (0.395, 0.075, 0.515, 0.655)
 _RHO = (0.225, 0.075, 0.16, 0.655)
 _DIAM = (0.06, 0.075, 0.145, 0.655)
 _ATM = (0.225, 0.785, 0.16, 0.09)
+
+
+def _panels(fig: Figure) -> tuple[Axes, Axes, Axes, Axes]:
+    """The four panels, made on a cleared figure, or emptied for reuse when the figure holds
+    the panels of an earlier nomogram (a catalogue PDF draws every page on one figure; new
+    axes would create all their ticks again, the costliest part of a page)."""
+    made = getattr(fig, "_rocketgram_panels", None)
+    if made is not None and list(fig.axes) == list(made):
+        for a in made:
+            for artist in [*a.lines, *a.patches, *a.texts, *a.collections, *a.images]:
+                artist.remove()
+        for artist in [*fig.texts, *fig.legends]:
+            artist.remove()
+        return made  # type: ignore[no-any-return]
+    fig.clear()
+    ax = fig.add_axes(_MAIN)
+    ax_rho = fig.add_axes(_RHO, sharey=ax)
+    ax_d = fig.add_axes(_DIAM)
+    ax_atm = fig.add_axes(_ATM, sharex=ax_rho)
+    made = (ax, ax_rho, ax_d, ax_atm)
+    fig._rocketgram_panels = made  # type: ignore[attr-defined]
+    return made
 
 
 def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
@@ -536,15 +578,10 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
         import matplotlib.pyplot as plt
 
         fig = plt.figure(figsize=(11.69, 8.27))
-    else:
-        fig.clear()
+    ax, ax_rho, ax_d, ax_atm = _panels(fig)
     s = nomo.surfaces
     motor = nomo.motor
     mass, k = s.mass_kg, s.k_kg_m
-    ax = fig.add_axes(_MAIN)
-    ax_rho = fig.add_axes(_RHO, sharey=ax)
-    ax_d = fig.add_axes(_DIAM)
-    ax_atm = fig.add_axes(_ATM, sharex=ax_rho)
 
     log_k = s.k_scale == "log"
     ax.set_yscale("log" if log_k else "linear")
@@ -556,19 +593,19 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
     handles = _shade_flags(ax, nomo)
     labels = _Labels(ax)
 
-    # Delay bands (shaded from the coast-time grid) and their exact edges and centres.
-    for d in nomo.delay_lines:
-        lo, hi = d.delay_s - d.tolerance_s, d.delay_s + d.tolerance_s
-        if s.coast_time_s.max() >= lo:
+    # Delay bands, shaded in one pass from the coast-time grid: inside a band where the
+    # distance to the nearest delay is below its tolerance (bands may overlap).
+    if nomo.delay_lines:
+        coast = np.where(s.no_liftoff, np.nan, s.coast_time_s)
+        margin = np.min(
+            [np.abs(coast - d.delay_s) - d.tolerance_s for d in nomo.delay_lines], axis=0
+        )
+        if np.nanmin(margin) < 0:
             ax.contourf(
-                mass,
-                k,
-                np.where(s.no_liftoff, np.nan, s.coast_time_s),
-                levels=[lo, hi],
-                colors=[DELAY_COLOR],
-                alpha=0.06,
-                zorder=2,
+                mass, k, margin, levels=[np.nanmin(margin) - 1.0, 0.0],
+                colors=[DELAY_COLOR], alpha=0.06, zorder=2,
             )
+    for d in nomo.delay_lines:
         _draw_lines(
             ax, [d.early_edge, d.late_edge], color=DELAY_COLOR, labels=labels,
             linewidth=0.5, linestyle=":", weight=0.3,
@@ -632,6 +669,10 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
     ax.tick_params(labelleft=False, left=True, right=True, labelright=True, labelsize=7.5)
     ax.yaxis.set_label_position("right")
     ax.set_ylabel("K = ρ·A·Cd at the site (kg/m)")
+    # Fixed label positions: the automatic ones measure every tick label of the shared
+    # axes, a tenth of a page's drawing time.
+    ax.xaxis.set_label_coords(0.5, -0.047)
+    ax.yaxis.set_label_coords(1.085, 0.5)
     ax.grid(True, which="major", linewidth=0.35, alpha=0.5)
     mp = motor.propellant_mass_kg
 
@@ -641,6 +682,8 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
     def to_m(m0: Any) -> Any:
         return np.asarray(m0, dtype=float) + mp
 
+    for child in list(ax.child_axes):
+        child.remove()
     top = ax.secondary_xaxis("top", functions=(to_m0, to_m))
     top.set_xlabel(
         "burnt-out mass m₀ = m − mₚ (kg), mₚ = propellant", fontsize=8

@@ -4,6 +4,13 @@
 :func:`rocketgram.open_results` or nomograms from :func:`rocketgram.nomogram` alike. It needs
 matplotlib (the ``plot`` extra) but not pyplot: the pages are drawn on one reused
 ``Figure`` and saved with the PDF and Agg backends directly.
+
+Time: the 307 AeroTech pages take about 82 s of CPU (0.27 s a page; 111 s wall on a
+loaded 2-core machine). Half of it is matplotlib's PDF text output (about 100 texts a
+page), a fifth the axes and ticks, a tenth the label placement. Already cut: mathtext
+(re-parsed on every page, since each PDF renderer has its own parser cache), tick creation
+(the panels are reused from page to page), automatic title and axis-label placement,
+``add_patch``'s data-limit scan of every Bézier segment, one ``contourf`` per delay band.
 """
 
 from __future__ import annotations
@@ -121,9 +128,9 @@ def _contents_page(
     columns = [
         (0.06, "left", "page"),
         (0.12, "left", "manufacturer"),
-        (0.30, "left", "motor"),
-        (0.44, "left", "class"),
-        (0.58, "right", "total impulse (N s)"),
+        (0.27, "left", "motor"),
+        (0.39, "left", "class"),
+        (0.58, "right", "total impulse (N·s)"),
         (0.70, "right", "burn time (s)"),
         (0.82, "right", "avg. thrust (N)"),
         (0.86, "left", "delays (s)"),
@@ -132,6 +139,8 @@ def _contents_page(
     for x, ha, head in columns:
         fig.text(x, top, head, fontsize=8.5, weight="bold", ha=ha)
     fig.add_artist(_hline(fig, top - 0.007))
+    fig.text(0.06, 0.045, "delays: P = plugged (no ejection charge)", fontsize=7.5,
+             color="#555555")
     for i, row in enumerate(rows):
         y = top - (i + 1) * step - 0.004
         if i % 2 == 1:

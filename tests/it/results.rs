@@ -10,7 +10,7 @@ use rocketgram_core::{FlightConfig, FlightModel, LaunchSite};
 use rocketgram_io::catalog::{Catalog, CatalogMotor};
 use rocketgram_io::results::{
     MESSAGE_ENCODING, NOMOGRAM_TOPIC, NomogramRecord, NomogramWriter, ResultsFile, SCHEMA_NAME,
-    SCHEMA_VERSION, nomogram_record, read_results, record_schema,
+    SCHEMA_VERSION, nomogram_record, read_contents, read_results, record_schema,
 };
 use serde_json::Value;
 use sha2::{Digest, Sha256};
@@ -556,6 +556,18 @@ fn cli_nomograms_isolates_a_failing_motor_and_exits_non_zero() {
     assert_eq!(records.len(), 1);
     assert_eq!(records[0].motor.designation, "F20");
     assert_eq!(records[0].motor.delays_s, [4.0, 7.0]);
+    // The results file itself names the missing motor and the error.
+    let contents = read_contents(&out).unwrap();
+    assert_eq!(contents.nomograms, records);
+    assert_eq!(contents.failures.len(), 1);
+    let f = &contents.failures[0];
+    assert_eq!(
+        (f.designation.as_str(), f.manufacturer.as_str()),
+        ("X1e300", "Acme")
+    );
+    assert_eq!(f.source_file, "X1e300_1.eng");
+    assert_eq!(f.schema_version, SCHEMA_VERSION);
+    assert!(f.error.contains("diverged"), "{}", f.error);
     let index = index_of(&out);
     let motors = index["motors"].as_array().unwrap();
     let failed = motors

@@ -76,7 +76,7 @@ def label_boxes(fig):  # type: ignore[no-untyped-def]
     return boxes
 
 
-@pytest.mark.parametrize("name", ["J350W", "H128W"])
+@pytest.mark.parametrize("name", ["J350W", "H128W", "L400W"])
 def test_level_labels_do_not_overlap(catalog: rocketgram.Catalog, name: str) -> None:
     """Labels spread along their lines: no two labels overlap, and they are not all in one
     corner of the panel (the old placement crowded them at low mass and low K)."""
@@ -94,6 +94,11 @@ def test_level_labels_do_not_overlap(catalog: rocketgram.Catalog, name: str) -> 
         if a.intersects_path(b, filled=True)
     ]
     assert not overlaps
+    # Each shaded region is explained (L400W also has a region where it does not lift off).
+    legend = " ".join(t.get_text() for lg in fig.legends for t in lg.get_texts())
+    s = nomo.surfaces
+    assert ("no liftoff" in legend) == bool(s.no_liftoff.any())
+    assert ("thrust/weight" in legend) == bool(s.low_thrust_to_weight.any())
     panel = fig.axes[0].get_window_extent()
     xs = [c[0] for _, _, c in boxes]
     assert max(xs) - min(xs) > 0.3 * panel.width
