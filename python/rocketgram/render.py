@@ -6,8 +6,9 @@ matplotlib (the ``plot`` extra) but not pyplot: the pages are drawn on one reuse
 ``Figure`` and saved with the PDF and Agg backends directly.
 
 Time: the 307 AeroTech pages take about 82 s of CPU (0.27 s a page; 111 s wall on a
-loaded 2-core machine). Half of it is matplotlib's PDF text output (about 100 texts a
-page), a fifth the axes and ticks, a tenth the label placement. Already cut: mathtext
+loaded 2-core machine). By profile, 55 % is saving the page (half of that matplotlib's
+PDF text output, about 100 texts a page, most of the rest axes and ticks) and 45 % building
+it (label placement more than half of that). Already cut: mathtext
 (re-parsed on every page, since each PDF renderer has its own parser cache), tick creation
 (the panels are reused from page to page), automatic title and axis-label placement,
 ``add_patch``'s data-limit scan of every Bézier segment, one ``contourf`` per delay band.
