@@ -11,6 +11,8 @@ Examples
 >>> j350 = cat.find("J350W")                                        # doctest: +SKIP
 >>> r = rocketgram.flight(j350, mass=4.5, diameter=0.12, cd=0.75)   # doctest: +SKIP
 >>> nomo = rocketgram.nomogram(j350)                                # doctest: +SKIP
+>>> results = rocketgram.open_results("aerotech.mcap")              # doctest: +SKIP
+>>> fig = rocketgram.plot.nomogram(results.find("J350W").nomogram)  # doctest: +SKIP
 """
 
 from rocketgram._core import (
@@ -21,6 +23,7 @@ from rocketgram._core import (
     BestMass,
     Catalog,
     DelayLine,
+    Failure,
     FetchReport,
     FlightResult,
     LevelLine,
@@ -28,11 +31,14 @@ from rocketgram._core import (
     Motor,
     MotorCurve,
     Nomogram,
+    NomogramRecord,
+    Results,
     Surfaces,
     Trajectory,
     __version__,
     flight,
     nomogram,
+    open_results,
     read_motor_file,
     standard_density,
     surface,
@@ -46,6 +52,7 @@ from rocketgram.exceptions import (
     InvalidValueError,
     MissingFileError,
     MotorLookupError,
+    ResultsFileError,
     RocketgramError,
 )
 
@@ -59,6 +66,7 @@ __all__ = [
     "CatalogError",
     "DelayLine",
     "DownloadError",
+    "Failure",
     "FetchReport",
     "FileAccessError",
     "FlightResult",
@@ -71,6 +79,9 @@ __all__ = [
     "MotorCurve",
     "MotorLookupError",
     "Nomogram",
+    "NomogramRecord",
+    "Results",
+    "ResultsFileError",
     "RocketgramError",
     "Surfaces",
     "Trajectory",
@@ -78,6 +89,7 @@ __all__ = [
     "flight",
     "plot",
     "nomogram",
+    "open_results",
     "read_motor_file",
     "standard_density",
     "surface",

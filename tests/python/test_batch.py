@@ -9,8 +9,7 @@ from pathlib import Path
 import pytest
 
 import rocketgram
-from conftest import catalog_dir
-from test_api import cli_binary
+from conftest import catalog_dir, cli_binary
 
 MOTORS = ["H128W", "J350W"]
 

@@ -7,7 +7,8 @@
 //! inside each nomogram). Results come back to the calling thread, which writes them in the
 //! order given. A feeder does not start a motor more than [`window`] places ahead of the last one
 //! written, so at most that many finished nomograms wait in memory, whatever the catalogue size.
-//! The output does not depend on the number of threads.
+//! A motor whose nomogram fails gets a failure record in the file instead. The output does not
+//! depend on the number of threads.
 
 use std::collections::BTreeMap;
 use std::ops::ControlFlow;
@@ -23,7 +24,7 @@ use rocketgram_core::{FlightConfig, LaunchSite};
 use crate::catalog::CatalogMotor;
 use crate::error::{Error, Result};
 use crate::results::{
-    NomogramRecord, NomogramWriter, WrittenFile, WrittenMessage, nomogram_record,
+    FailureRecord, NomogramRecord, NomogramWriter, WrittenFile, WrittenMessage, nomogram_record,
 };
 
 /// How every motor of a batch is computed.
@@ -152,7 +153,15 @@ pub fn write_nomograms(
                             return Err(e);
                         }
                     },
-                    Err(e) => Err(e),
+                    // The results file says which motors are missing, and why.
+                    Err(e) => {
+                        let failure = FailureRecord::new(motors[results.len()], e.clone());
+                        if let Err(w) = writer.write_failure(&failure) {
+                            dispatch.stop();
+                            return Err(w);
+                        }
+                        Err(e)
+                    }
                 };
                 let flow = on_motor(results.len(), &result);
                 results.push(result);

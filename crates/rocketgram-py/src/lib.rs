@@ -12,6 +12,7 @@ mod error;
 mod flight;
 mod motor;
 mod nomogram;
+mod results;
 
 use pyo3::prelude::*;
 
@@ -29,6 +30,8 @@ mod _core {
         PyBestMass, PyDelayLine, PyLevelLine, PyLinePiece, PyNomogram, PySurfaces, nomogram,
         surface,
     };
+    #[pymodule_export]
+    use super::results::{PyFailure, PyNomogramRecord, PyResults, open_results};
 
     use super::*;
     use rocketgram_core::nomogram::{FLAG_HIGH_MACH, FLAG_LOW_THRUST_TO_WEIGHT, FLAG_NO_LIFTOFF};
