@@ -48,6 +48,9 @@ __all__ = [
     "flight",
     "nomogram",
     "open_results",
+    "parse_diameter",
+    "parse_length",
+    "parse_mass",
     "read_motor_file",
     "standard_density",
     "surface",
@@ -536,3 +539,7 @@ class Results:
     def __contains__(self, key: str, /) -> bool: ...
 
 def open_results(path: _Path) -> Results: ...
+
+def parse_length(text: str) -> float: ...
+def parse_diameter(text: str) -> float: ...
+def parse_mass(text: str) -> float: ...

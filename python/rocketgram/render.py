@@ -60,8 +60,18 @@ class _Progress:
     """A progress bar on stderr without dependencies: redrawn in place on a terminal, a line
     every tenth of the way otherwise (logs stay short)."""
 
-    def __init__(self, total: int, enabled: bool, stream: TextIO | None = None) -> None:
+    def __init__(
+        self,
+        total: int,
+        enabled: bool,
+        stream: TextIO | None = None,
+        *,
+        unit: str = "pages",
+        verb: str = "rendered",
+    ) -> None:
         self.total = max(total, 1)
+        self.unit = unit
+        self.verb = verb
         self.stream = stream if stream is not None else sys.stderr
         self.enabled = enabled
         self.tty = enabled and self.stream.isatty()
@@ -82,13 +92,13 @@ class _Progress:
             filled = int(round(width * frac))
             bar = "#" * filled + "." * (width - filled)
             self.stream.write(
-                f"\r[{bar}] {self.done}/{self.total} pages  {rate:4.1f}/s  "
+                f"\r[{bar}] {self.done}/{self.total} {self.unit}  {rate:4.1f}/s  "
                 f"{left:4.0f} s left  {what[:24]:<24}"
             )
             self.stream.flush()
         elif frac + 1e-9 >= self.next_line or self.done == self.total:
             self.stream.write(
-                f"rendered {self.done}/{self.total} pages ({elapsed:.0f} s, {rate:.1f}/s)\n"
+                f"{self.verb} {self.done}/{self.total} {self.unit} ({elapsed:.0f} s, {rate:.1f}/s)\n"
             )
             self.next_line = math.floor(frac * 10 + 1e-9) / 10 + 0.1
             self.stream.flush()

@@ -10,7 +10,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 pub mod commands;
-pub mod units;
+pub use rocketgram_io::units;
 
 /// Apogee and time-to-apogee nomograms for every motor of a catalogue.
 #[derive(Debug, Parser)]

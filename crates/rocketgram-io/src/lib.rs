@@ -29,6 +29,7 @@ pub mod motor_file;
 mod number;
 pub mod results;
 pub mod rse;
+pub mod units;
 
 pub use error::{Error, Location, Result};
 pub use motor_file::{FileFormat, MotorFile, Warning, WarningKind, read_motor_file};

@@ -13,12 +13,15 @@ mod flight;
 mod motor;
 mod nomogram;
 mod results;
+mod units;
 
 use pyo3::prelude::*;
 
 /// The compiled part of rocketgram (use the `rocketgram` package, which re-exports it).
 #[pymodule]
 mod _core {
+    #[pymodule_export]
+    use super::units::{parse_diameter, parse_length, parse_mass};
     #[pymodule_export]
     use super::batch::{PyBatchReport, write_nomograms};
     #[pymodule_export]
