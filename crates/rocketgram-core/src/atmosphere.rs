@@ -15,6 +15,8 @@
 //! temperature: pressure and density keep falling exponentially and never become NaN. Below
 //! sea level the first layer is extended downwards, to -5 km (lower heights are clamped there).
 
+use std::sync::{Arc, Mutex, OnceLock};
+
 use crate::error::{Error, Result};
 
 /// Universal gas constant of the 1976 standard, J/(mol K).
@@ -257,7 +259,40 @@ fn poly4(c: &[f64; COEFFS], x: f64) -> f64 {
     (c[4] * x2 + mid) * x2 + lo
 }
 
+/// Tables kept by [`DensityTable::shared`]: most recently used last.
+const SHARED_TABLES: usize = 16;
+
 impl DensityTable {
+    /// The table of an atmosphere from a process-wide cache keyed by the temperature offset:
+    /// the fit costs about 200 µs (716 pieces, each from exact `powf` evaluations), far more
+    /// than one flight, so every [`crate::flight::FlightModel`] of the same offset shares one.
+    /// The cache holds the last [`SHARED_TABLES`] offsets (about 70 kB each).
+    pub(crate) fn shared(atmosphere: &StandardAtmosphere) -> Arc<Self> {
+        static CACHE: OnceLock<Mutex<Vec<Arc<DensityTable>>>> = OnceLock::new();
+        let key = atmosphere.offset_k.to_bits();
+        let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
+        // A panic elsewhere while the lock was held cannot leave the list inconsistent (every
+        // entry is complete), so a poisoned lock is still usable.
+        let mut list = cache
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some(i) = list
+            .iter()
+            .position(|t| t.atmosphere.offset_k.to_bits() == key)
+        {
+            let table = list.remove(i);
+            list.push(Arc::clone(&table));
+            return table;
+        }
+        // Built under the lock: concurrent first calls for one offset build it once.
+        let table = Arc::new(Self::new(atmosphere));
+        if list.len() >= SHARED_TABLES {
+            list.remove(0);
+        }
+        list.push(Arc::clone(&table));
+        table
+    }
+
     pub(crate) fn new(atmosphere: &StandardAtmosphere) -> Self {
         let boundaries: Vec<f64> = LAYER_BASE_M[1..]
             .iter()
@@ -443,6 +478,26 @@ mod tests {
         assert!(warm.at(5000.0).pressure_pa > std.at(5000.0).pressure_pa);
         assert!(StandardAtmosphere::new(f64::NAN).is_err());
         assert!(StandardAtmosphere::new(-150.0).is_err());
+    }
+
+    #[test]
+    fn shared_tables_are_built_once_per_offset_and_equal_a_fresh_fit() {
+        let warm = StandardAtmosphere::new(12.5).unwrap();
+        let a = DensityTable::shared(&warm);
+        let b = DensityTable::shared(&warm);
+        assert!(Arc::ptr_eq(&a, &b));
+        assert_eq!(*a, DensityTable::new(&warm));
+        // Another offset gets its own table, fitted to its own atmosphere.
+        let cold = StandardAtmosphere::new(-12.5).unwrap();
+        let c = DensityTable::shared(&cold);
+        assert!(!Arc::ptr_eq(&a, &c));
+        assert_eq!(*c, DensityTable::new(&cold));
+        // More offsets than the cache holds: still correct, the oldest are rebuilt on demand.
+        for i in 0..(SHARED_TABLES + 2) {
+            let atm = StandardAtmosphere::new(i as f64).unwrap();
+            assert_eq!(DensityTable::shared(&atm).atmosphere, atm);
+        }
+        assert_eq!(*DensityTable::shared(&warm), DensityTable::new(&warm));
     }
 
     #[test]

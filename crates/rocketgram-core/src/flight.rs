@@ -13,6 +13,8 @@
 //! configuration (segment slopes, cumulative impulses, step counts, the density table), so that
 //! [`FlightModel::apex`] — the call a surface grid makes thousands of times — allocates nothing.
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 
 use crate::atmosphere::{DensityTable, EARTH_RADIUS_US76_M, StandardAtmosphere, speed_of_sound};
@@ -434,7 +436,10 @@ pub struct FlightModel {
     /// A lower bound of the speed of sound anywhere, m/s (skips Mach evaluations).
     min_speed_of_sound_m_s: f64,
     atmosphere: StandardAtmosphere,
-    table: DensityTable,
+    /// Shared between models of the same temperature offset ([`DensityTable::shared`]).
+    table: Arc<DensityTable>,
+    /// The table's density at the site, kg/m^3 (the reference of the density ratio).
+    table_site_density_kg_m3: f64,
     drag_shape: Option<DragShape>,
 }
 
@@ -743,7 +748,8 @@ impl FlightModel {
                 }
             })
             .collect();
-        let table = DensityTable::new(&atmosphere);
+        let table = DensityTable::shared(&atmosphere);
+        let table_site_density_kg_m3 = table.density(site.altitude_m);
         // The coldest standard temperature is 186.87 K at the top of layer 7, isothermal above.
         let min_speed_of_sound_m_s = 0.999 * speed_of_sound(186.8 + site.temperature_offset_k);
         Ok(Self {
@@ -764,6 +770,7 @@ impl FlightModel {
             min_speed_of_sound_m_s,
             atmosphere,
             table,
+            table_site_density_kg_m3,
             drag_shape: config.drag_shape.clone(),
         })
     }
@@ -857,7 +864,7 @@ impl FlightModel {
     fn env_generic<const ATM: bool>(&self, k: f64) -> Env<'_, ATM> {
         Env {
             k_half: 0.5 * k,
-            k_half_per_rho: 0.5 * k / self.table.density(self.site_altitude_m),
+            k_half_per_rho: 0.5 * k / self.table_site_density_kg_m3,
             z_site: self.site_altitude_m,
             g0: self.gravity.g0_m_s2,
             inverse_square: self.gravity.model == GravityModel::InverseSquare,
@@ -1271,8 +1278,7 @@ impl FlightModel {
         let k = 2.0 * env.k_half;
         let ratio = |h: f64| {
             if ATM {
-                self.table.density(self.site_altitude_m + h)
-                    / self.table.density(self.site_altitude_m)
+                self.table.density(self.site_altitude_m + h) / self.table_site_density_kg_m3
             } else {
                 1.0
             }
