@@ -96,6 +96,42 @@ pub fn coast(v_b: f64, mass_kg: f64, k_kg_m: f64, g_m_s2: f64) -> (f64, f64) {
     (dt, dh)
 }
 
+/// `atanh y / y` (1 at 0), for `0 <= y < 1`.
+fn atanh_over_y(y: f64) -> f64 {
+    if y < 1e-5 {
+        1.0 + y * y / 3.0
+    } else {
+        y.atanh() / y
+    }
+}
+
+/// `-ln(1 - y^2) / y^2` (1 at 0), for `0 <= y < 1`.
+fn neg_ln1m_sq_over_sq(y: f64) -> f64 {
+    if y < 1e-5 {
+        1.0 + 0.5 * y * y
+    } else {
+        -(-y * y).ln_1p() / (y * y)
+    }
+}
+
+/// Back from a falling state at speed `u >= 0` to the apex it passed, at constant mass, `g`
+/// and drag: `(t - t_S, h_S - h)`, or `None` at or above the terminal speed.
+///
+/// Backwards in time `du/ds = -(g - a^2 u^2)` with `a = sqrt(K/(2m))`, so
+/// `t - t_S = atanh(a u / b) / (a b)` and `h_S - h = -(m/K) ln(1 - K u^2 / (2 m g))`, `b = sqrt(g)`.
+#[must_use]
+pub fn fall_since_apex(u: f64, mass_kg: f64, k_kg_m: f64, g_m_s2: f64) -> Option<(f64, f64)> {
+    // Not `max`: a NaN speed must stay NaN and give `None`.
+    let u = if u < 0.0 { 0.0 } else { u };
+    let y = (k_kg_m / (2.0 * mass_kg * g_m_s2)).sqrt() * u;
+    if y.is_nan() || y >= 1.0 {
+        return None;
+    }
+    let dt = u / g_m_s2 * atanh_over_y(y);
+    let dh = u * u / (2.0 * g_m_s2) * neg_ln1m_sq_over_sq(y);
+    Some((dt, dh))
+}
+
 /// State `tau` seconds into a coast from upward velocity `v_b` at constant mass:
 /// `(v, h - h_B)`, with `v = (b/a) tan(phi - a b tau)`, `phi = atan(a v_B / b)`, and
 /// `h - h_B = ln(cos x + (a v_B/b) sin x) / a^2`, `x = a b tau` (vacuum formulas at `K = 0`).
@@ -192,6 +228,28 @@ mod tests {
         assert!(dt.is_finite() && dh.is_finite() && dt > 0.0 && dh > 0.0);
         let (dt, dh) = coast(1e3, 1e-3, 1e300, 9.81);
         assert!(dt.is_finite() && dh.is_finite() && dh > 0.0);
+    }
+
+    #[test]
+    fn fall_since_apex_retraces_the_coast_state() {
+        // From the apex of a coast, fall for tau: coast_state gives the falling state only on
+        // the way up, so integrate the fall by the closed form of the descent instead:
+        // v = -(b/a) tanh(a b tau), h_S - h = ln cosh(a b tau) / a^2.
+        let (m, k, g): (f64, f64, f64) = (1.5, 0.02, 9.80665);
+        let (a, b) = ((k / (2.0 * m)).sqrt(), g.sqrt());
+        for tau in [1e-7, 0.01, 0.5, 3.0] {
+            let x = a * b * tau;
+            let u = b / a * x.tanh();
+            let drop = ln_cosh(x) / (a * a);
+            let (dt, dh) = fall_since_apex(u, m, k, g).unwrap();
+            assert!((dt / tau - 1.0).abs() < 1e-12, "{tau}: {dt}");
+            assert!((dh / drop - 1.0).abs() < 1e-9, "{tau}: {dh} vs {drop}");
+        }
+        // Vacuum: t = u/g, h = u^2/(2g); at or beyond the terminal speed there is no apex.
+        let (dt, dh) = fall_since_apex(9.80665, 1.0, 0.0, 9.80665).unwrap();
+        assert!(dt == 1.0 && (dh / (0.5 * 9.80665) - 1.0).abs() < 1e-15);
+        assert!(fall_since_apex(1.000_001 * b / a, m, k, g).is_none());
+        assert!(fall_since_apex(f64::NAN, m, k, g).is_none());
     }
 
     #[test]

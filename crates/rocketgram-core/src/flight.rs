@@ -382,8 +382,13 @@ const APEX_TOL_S: f64 = 1e-10;
 /// model rocket (K = 20 kg/m on 0.7 kg reaches it). Densities above the site are lower than at
 /// the site, so the site `K` bounds the rate in every model.
 const MAX_DRAG_RATE: f64 = 1.0;
-/// Coast steps of the coarse pre-solve that starts the atmosphere model's apex search.
-const COARSE_STEPS: u32 = 12;
+
+/// [`FlightModel::fine_next`] accepts a fine coast once the rest to the apex is at most this
+/// share of the coast. Against the earlier fixed-point search over every catalogue motor
+/// (three rockets each): results move below 1.2e-8 at thrust-to-weight 5 and 8, and up to
+/// 1.2e-6 on Mach 3 flights, whose RK4 error (against the adaptive reference) is of that
+/// size itself and unchanged.
+const ACCEPT_SHARE: f64 = 0.03;
 
 /// One linear segment of the thrust curve, with its hoisted constants.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -663,7 +668,7 @@ enum FineStep {
     /// Integrate again to this end time.
     Again(f64),
     /// Converged (or failed).
-    Done(Result<(f64, f64)>),
+    Done(Result<(f64, f64, f64)>),
 }
 
 /// The first `tau` in `[0, len]` where `a tau^2 + b tau + c` crosses zero upwards (`c <= 0`).
@@ -1062,9 +1067,9 @@ impl FlightModel {
             return Ok(apex);
         }
         let m0 = m - self.propellant_mass_kg;
-        let (t_s, h_s) = self.apex_search(env, m0, b.h, b.v)?;
+        let (t_s, h_s, t_fine) = self.apex_search(env, m0, b.h, b.v)?;
         if R::ON {
-            self.coast_to(env, m0, (b.h, b.v), t_s, self.steps.coast, rec)?;
+            self.coast_samples(env, m0, (b.h, b.v), (t_fine, t_s, h_s), rec)?;
         }
         apex.t_s = t_s;
         apex.h_s = h_s;
@@ -1227,6 +1232,51 @@ impl FlightModel {
         Ok(Burnout::at_end(h, v, max))
     }
 
+    /// Samples of the coast: the nodes of the last RK4 coast (ending at `t_fine`; none if the
+    /// coast was exact) or, for an exact coast, 80 points of the closed form; those up to the
+    /// apex, then the apex `(t_s, h_s)` itself.
+    fn coast_samples<const ATM: bool, R: Recorder>(
+        &self,
+        env: &Env<'_, ATM>,
+        m0: f64,
+        (h_b, v_b): (f64, f64),
+        (t_fine, t_s, h_s): (f64, f64, f64),
+        rec: &mut R,
+    ) -> Result<()> {
+        let inv_m = 1.0 / m0;
+        let mut nodes: Vec<Sample> = Vec::new();
+        if Self::exact_coast(env) {
+            let (g, kd) = env.air(h_b, v_b);
+            for i in 1..80 {
+                let tau = (t_s - self.burn_time_s) * f64::from(i) / 80.0;
+                let (v, dh) = closed_form::coast_state(v_b, m0, 2.0 * kd, g, tau);
+                let h = h_b + dh;
+                nodes.push(Sample {
+                    t_s: self.burn_time_s + tau,
+                    h_m: h,
+                    v_m_s: v,
+                    a_m_s2: env.accel(h, v, 0.0, inv_m),
+                    mass_kg: m0,
+                    mach: env.mach(h, v),
+                });
+            }
+        } else {
+            self.coast_to(env, m0, (h_b, v_b), t_fine, self.steps.coast, &mut nodes)?;
+        }
+        for s in nodes.into_iter().take_while(|s| s.t_s < t_s) {
+            rec.push(s);
+        }
+        rec.push(Sample {
+            t_s,
+            h_m: h_s,
+            v_m_s: 0.0,
+            a_m_s2: env.accel(h_s, 0.0, 0.0, inv_m),
+            mass_kg: m0,
+            mach: 0.0,
+        });
+        Ok(())
+    }
+
     /// RK4 over the coast from burnout `(h_b, v_b)` to time `t_end` in exactly `n` steps.
     #[allow(clippy::too_many_arguments)]
     fn coast_to<const ATM: bool, R: Recorder>(
@@ -1272,49 +1322,73 @@ impl FlightModel {
         }
     }
 
-    /// The first estimate of the apex time: the closed-form coast with the drag and gravity at
-    /// burnout; in the atmosphere, once more with the density halfway up the estimated coast.
-    fn coast_start<const ATM: bool>(&self, env: &Env<'_, ATM>, m0: f64, h_b: f64, v_b: f64) -> f64 {
-        let k = 2.0 * env.k_half;
-        let ratio = |h: f64| {
-            if ATM {
-                self.table.density(self.site_altitude_m + h) / self.table_site_density_kg_m3
+    /// The rest of the coast from `(h, v)` to the apex, `(t_S - t, h_S - h)` (negative time if
+    /// the apex was passed, `v < 0`), by the closed form of a coast at constant drag and
+    /// gravity, both taken halfway up the remaining arc; `None` if falling at or above the
+    /// terminal speed. Exact in the `curve` model with constant gravity and `c_w`. Elsewhere
+    /// its error is second order in the arc: the density's and gravity's change over the arc
+    /// is linear to first order and the midpoint cancels that (see [`Self::fine_next`]).
+    #[inline(always)]
+    fn local_coast<const ATM: bool>(
+        &self,
+        env: &Env<'_, ATM>,
+        m0: f64,
+        h: f64,
+        v: f64,
+    ) -> Option<(f64, f64)> {
+        let arc = |h_air: f64| {
+            let (g, kd) = env.air(h_air, 0.5 * v);
+            let k = 2.0 * kd;
+            if v >= 0.0 {
+                Some(closed_form::coast(v, m0, k, g))
             } else {
-                1.0
+                closed_form::fall_since_apex(-v, m0, k, g).map(|(dt, dh)| (-dt, dh))
             }
         };
-        let (dt_est, dh_est) = closed_form::coast(v_b, m0, k * ratio(h_b), env.gravity(h_b));
-        if ATM {
-            let h_mid = h_b + 0.5 * dh_est;
-            let dt_mid = closed_form::coast(v_b, m0, k * ratio(h_mid), env.gravity(h_mid)).0;
-            self.burn_time_s + dt_mid
+        let constant = !ATM && !env.inverse_square && env.shape.is_none();
+        let first = arc(h)?;
+        if constant {
+            return Some(first);
+        }
+        arc(h + 0.5 * first.1)
+    }
+
+    /// Whether the coast needs no integration: constant air and gravity, no drag shape, where
+    /// [`Self::local_coast`] from burnout is the exact solution.
+    fn exact_coast<const ATM: bool>(env: &Env<'_, ATM>) -> bool {
+        !ATM && !env.inverse_square && env.shape.is_none()
+    }
+
+    /// The first estimate of the apex time: [`Self::local_coast`] from burnout.
+    fn coast_start<const ATM: bool>(&self, env: &Env<'_, ATM>, m0: f64, h_b: f64, v_b: f64) -> f64 {
+        let d = self
+            .local_coast(env, m0, h_b, v_b)
+            .map_or_else(|| v_b / env.gravity(h_b), |c| c.0);
+        self.burn_time_s + d
+    }
+
+    /// The next coast end time `t_end + d`, kept after burnout.
+    #[inline(always)]
+    fn next_end(&self, t_end: f64, d: f64) -> f64 {
+        let t_b = self.burn_time_s;
+        let next = t_end + d;
+        if next.is_nan() || next <= t_b {
+            t_b + 0.5 * (t_end - t_b)
         } else {
-            self.burn_time_s + dt_est
+            next
         }
     }
 
-    /// One coarse Newton update from a coarse coast ending at `(h, v)` at `t_end`: the next
-    /// end time and whether the coarse solve has converged (1e-6 s).
-    #[inline(always)]
-    fn coarse_next<const ATM: bool>(
-        &self,
-        env: &Env<'_, ATM>,
-        t_end: f64,
-        (h, v): (f64, f64),
-    ) -> (f64, bool) {
-        let t_b = self.burn_time_s;
-        let d = v / env.gravity(h);
-        let next = t_end + d;
-        let t = if next > t_b {
-            next
-        } else {
-            t_b + 0.5 * (t_end - t_b)
-        };
-        (t, d.abs() < 1e-6)
-    }
-
-    /// One fine Newton update from a fine coast ending at `(h, v)` at `t_end`; `last` keeps the
-    /// last correction for the error message.
+    /// One fine pass of the apex search ended at `(h, v)` at `t_end`: done once the rest of
+    /// the coast to the apex is short enough for [`Self::local_coast`], else the next end
+    /// time; `last` keeps the last correction for the error message.
+    ///
+    /// The result is the RK4 coast to `t_end` continued by the closed form, not a fixed point
+    /// `t_end = t_S`: the step size then differs by `|d| / T` (`T` the coast) from the one
+    /// ending at the apex, which changes the RK4 error `E` by about `4 E |d| / T`, a small
+    /// fraction of the error itself. The closed form's own error is second order in the arc
+    /// height `dh`: about `|d| y^2 (dh / H_rho)^2 + |d| (dh / R)^2`, `y^2` the drag-to-weight
+    /// ratio of the arc, below 1e-12 s for the accepted `|d| <= 3 %` of the coast.
     #[inline(always)]
     fn fine_next<const ATM: bool>(
         &self,
@@ -1326,25 +1400,15 @@ impl FlightModel {
         last: &mut f64,
     ) -> FineStep {
         let t_b = self.burn_time_s;
-        let g = env.gravity(h);
-        let d = v / g;
+        let local = self.local_coast(env, m0, h, v);
+        let d = local.map_or_else(|| v / env.gravity(h), |c| c.0);
         *last = d;
-        let mut next = t_end + d;
-        if next.is_nan() || next <= t_b {
-            next = t_b + 0.5 * (t_end - t_b);
-        }
-        // Near the apex `v = g d` is tiny and the parabola `h + v d - g d^2/2` is exact up to
-        // the drag at that speed: its error in `t_S` is about `2 (K/2m0) g |d|^3`. Once that is
-        // below 1e-12 of `t_S`, a further fine pass would change little: its step size
-        // differs by `d / T` (T the coast), which moves the RK4 error `E` by `4 E d / T`,
-        // below 1e-9 relative for `d <= 1e-6 T` while `E < 2.5e-4` (the worst, a Mach-4
-        // O motor with a 60 s coast, has about 2e-4; A-N motors below 1e-6).
-        let extrapolation_ok = 2.0 * env.k_half / m0 * g * d.abs().powi(3) <= 1e-12 * t_end
-            && d.abs() <= 1e-6 * (t_end - t_b);
-        if d.abs() < APEX_TOL_S || extrapolation_ok {
+        if let Some((d, dh)) = local
+            && (d.abs() < APEX_TOL_S || d.abs() <= ACCEPT_SHARE * (t_end - t_b))
+        {
             // The speed only falls during the coast: the first step has the largest drag
-            // rate. (Checked on the converged step, not on the coarse Newton passes.)
-            let dt = (next - t_b) / f64::from(self.steps.coast);
+            // rate (checked on the last pass only).
+            let dt = (t_end - t_b) / f64::from(self.steps.coast);
             let drag_rate = 2.0 * env.k_half * v_b.abs() * dt / m0;
             if drag_rate > MAX_DRAG_RATE {
                 return FineStep::Done(Err(Error::TooStiff {
@@ -1354,32 +1418,25 @@ impl FlightModel {
                     limit: MAX_DRAG_RATE,
                 }));
             }
-            return FineStep::Done(Ok((next, h + d * (v - 0.5 * g * d))));
+            return FineStep::Done(Ok((t_end + d, h + dh, t_end)));
         }
-        FineStep::Again(next)
+        FineStep::Again(self.next_end(t_end, d))
     }
 
-    /// Newton on the coast end time: `T <- T + v(T)/g(h(T))`, from the closed-form coast.
+    /// The apex `(t_S, h_S)` and the end time of the last integrated coast (`t_B` if none):
+    /// the closed form where exact, else RK4 coasts from the closed-form estimate, each
+    /// continued by [`Self::local_coast`], until the rest is short (see [`Self::fine_next`]).
     fn apex_search<const ATM: bool>(
         &self,
         env: &Env<'_, ATM>,
         m0: f64,
         h_b: f64,
         v_b: f64,
-    ) -> Result<(f64, f64)> {
-        let mut t_end = self.coast_start(env, m0, h_b, v_b);
-        if ATM {
-            // A coarse Newton solve (12 steps, 1e-6 s) first, so that the fine search needs few
-            // iterations.
-            for _ in 0..MAX_NEWTON {
-                let hv = self.coast_to(env, m0, (h_b, v_b), t_end, COARSE_STEPS, &mut ())?;
-                let (next, done) = self.coarse_next(env, t_end, hv);
-                t_end = next;
-                if done {
-                    break;
-                }
-            }
+    ) -> Result<(f64, f64, f64)> {
+        if Self::exact_coast(env) {
+            return self.exact_apex(env, m0, h_b, v_b);
         }
+        let mut t_end = self.coast_start(env, m0, h_b, v_b);
         let mut last = f64::INFINITY;
         for _ in 0..MAX_NEWTON {
             let hv = self.coast_to(env, m0, (h_b, v_b), t_end, self.steps.coast, &mut ())?;
@@ -1392,6 +1449,25 @@ impl FlightModel {
             iterations: MAX_NEWTON,
             last_step_s: last,
         })
+    }
+
+    /// The exact apex of [`Self::exact_coast`] (burnout has `v_b > 0`).
+    fn exact_apex<const ATM: bool>(
+        &self,
+        env: &Env<'_, ATM>,
+        m0: f64,
+        h_b: f64,
+        v_b: f64,
+    ) -> Result<(f64, f64, f64)> {
+        match self.local_coast(env, m0, h_b, v_b) {
+            Some((dt, dh)) if dt.is_finite() && dh.is_finite() => {
+                Ok((self.burn_time_s + dt, h_b + dh, self.burn_time_s))
+            }
+            _ => Err(Error::Diverged {
+                phase: "coast",
+                time_s: self.burn_time_s,
+            }),
+        }
     }
 
     /// The apexes of `N` rockets of the same liftoff mass `m` and site drag parameters `ks`,
@@ -1458,7 +1534,7 @@ impl FlightModel {
             *o = burn.and_then(|b| {
                 let mut apex = self.apex_at_burnout(t_0, ttw, &b);
                 if flying[l] {
-                    let (t_s, h_s) = std::mem::replace(&mut searches[l], Ok((0.0, 0.0)))?;
+                    let (t_s, h_s, _) = std::mem::replace(&mut searches[l], Ok((0.0, 0.0, 0.0)))?;
                     apex.t_s = t_s;
                     apex.h_s = h_s;
                 }
@@ -1573,14 +1649,23 @@ impl FlightModel {
         hb: &[f64; N],
         vb: &[f64; N],
         flying: [bool; N],
-    ) -> [Result<(f64, f64)>; N] {
-        let mut done: [Option<Result<(f64, f64)>>; N] = std::array::from_fn(|l| {
+    ) -> [Result<(f64, f64, f64)>; N] {
+        let mut done: [Option<Result<(f64, f64, f64)>>; N] = std::array::from_fn(|l| {
             if flying[l] {
                 None
             } else {
-                Some(Ok((0.0, 0.0)))
+                Some(Ok((0.0, 0.0, 0.0)))
             }
         });
+        if Self::exact_coast(&envs[0]) {
+            return std::array::from_fn(|l| {
+                if flying[l] {
+                    self.exact_apex(&envs[l], m0, hb[l], vb[l])
+                } else {
+                    Ok((0.0, 0.0, 0.0))
+                }
+            });
+        }
         let mut t_end: [f64; N] = std::array::from_fn(|l| {
             if flying[l] {
                 self.coast_start(&envs[l], m0, hb[l], vb[l])
@@ -1588,33 +1673,6 @@ impl FlightModel {
                 0.0
             }
         });
-        if ATM {
-            let mut coarse = flying;
-            for _ in 0..MAX_NEWTON {
-                if !coarse.contains(&true) {
-                    break;
-                }
-                let ends = self.coast_lanes(envs, m0, (hb, vb), &t_end, COARSE_STEPS, &coarse);
-                for (l, end) in ends.into_iter().enumerate() {
-                    if !coarse[l] {
-                        continue;
-                    }
-                    match end {
-                        Err(e) => {
-                            done[l] = Some(Err(e));
-                            coarse[l] = false;
-                        }
-                        Ok(hv) => {
-                            let (next, converged) = self.coarse_next(&envs[l], t_end[l], hv);
-                            t_end[l] = next;
-                            if converged {
-                                coarse[l] = false;
-                            }
-                        }
-                    }
-                }
-            }
-        }
         let mut last = [f64::INFINITY; N];
         for _ in 0..MAX_NEWTON {
             let active: [bool; N] = std::array::from_fn(|l| done[l].is_none());
