@@ -573,7 +573,8 @@ impl<const ATM: bool> Env<'_, ATM> {
         )
     }
 
-    /// Mach number at height `h` and velocity `v`.
+    /// Mach number at height `h` and velocity `v` (inlined: the burn checks it every step).
+    #[inline(always)]
     fn mach(&self, h: f64, v: f64) -> f64 {
         if ATM {
             v.abs() / self.table.speed_of_sound(self.z_site + h)
