@@ -40,7 +40,9 @@ pub fn quick() -> bool {
 }
 
 /// Criterion configured for the mode: the defaults, or in quick mode 0.1 s warm-up, 0.3 s
-/// measurement and 10 samples; command-line options (`cargo bench -- ...`) override both.
+/// measurement and 10 samples, compared with and saved as the baseline `quick` (so that quick
+/// and full runs are not compared with each other); command-line options
+/// (`cargo bench -- ...`) override both.
 #[must_use]
 pub fn criterion() -> Criterion {
     let c = Criterion::default();
@@ -48,6 +50,7 @@ pub fn criterion() -> Criterion {
         c.warm_up_time(Duration::from_millis(100))
             .measurement_time(Duration::from_millis(300))
             .sample_size(10)
+            .save_baseline("quick".to_owned())
     } else {
         c
     };
