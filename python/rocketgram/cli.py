@@ -151,6 +151,13 @@ def add_nomograms(subparsers: Any) -> None:
         "--threads", type=_positive_int, metavar="N", help="worker threads (default: all cores)"
     )
     p.add_argument("--dpi", type=int, default=150, metavar="N", help="PNG resolution (150)")
+    p.add_argument(
+        "--jobs",
+        type=_positive_int,
+        default=os.cpu_count() or 1,
+        metavar="N",
+        help="processes drawing pages (default: every core)",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
     p.set_defaults(func=run_nomograms)
 
@@ -201,7 +208,8 @@ def run_nomograms(args: argparse.Namespace) -> int:
         print("no nomogram to render: every motor failed", file=sys.stderr)
         return 1
     rendered = render_pdf(
-        results, pdf, png_dir=args.png, progress=not args.no_progress, dpi=args.dpi
+        results, pdf, png_dir=args.png, progress=not args.no_progress, dpi=args.dpi,
+        source=results_path, workers=args.jobs,
     )
     print(
         f"wrote {rendered.pdf} ({rendered.pages} pages) in {rendered.seconds:.1f} s"
@@ -281,6 +289,13 @@ def add_render(subparsers: Any) -> None:
     p.add_argument(
         "--manufacturer", metavar="NAME", help="only this manufacturer's motors (or: where to look)"
     )
+    p.add_argument(
+        "--jobs",
+        type=_positive_int,
+        default=os.cpu_count() or 1,
+        metavar="N",
+        help="processes drawing pages (default: every core)",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.set_defaults(func=run_render)
 
@@ -293,7 +308,8 @@ def run_render(args: argparse.Namespace) -> int:
     results = open_results(args.results)
     records = select(results, args.motor, args.manufacturer)
     report = render_pdf(
-        records, args.out, png_dir=args.png, progress=not args.no_progress, dpi=args.dpi
+        records, args.out, png_dir=args.png, progress=not args.no_progress, dpi=args.dpi,
+        source=args.results, workers=args.jobs,
     )
     pngs = f", {len(report.pngs)} PNGs in {args.png}" if args.png else ""
     print(

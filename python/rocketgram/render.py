@@ -5,8 +5,11 @@
 matplotlib (the ``plot`` extra) but not pyplot: the pages are drawn on one reused
 ``Figure`` and saved with the PDF and Agg backends directly.
 
-Time: the 307 AeroTech pages take about 82 s of CPU (0.27 s a page; 111 s wall on a
-loaded 2-core machine). By profile, 55 % is saving the page (half of that matplotlib's
+With ``source`` and ``workers``, worker processes draw the motor pages and pypdf joins them
+(``--jobs`` on the command line; every core by default).
+
+Time: the 307 AeroTech pages took about 82 s of CPU drawn one after the other (0.27 s a page),
+before light compression and TrueType fonts cut 25-30 % more. By profile, 55 % is saving the page (half of that matplotlib's
 PDF text output, about 100 texts a page, most of the rest axes and ticks) and 45 % building
 it (label placement more than half of that). Already cut: mathtext
 (re-parsed on every page, since each PDF renderer has its own parser cache), tick creation
@@ -19,25 +22,35 @@ from __future__ import annotations
 import math
 import os
 import re
+import shutil
 import sys
 import tempfile
 import time
 from collections.abc import Iterable, Sequence
+from contextlib import AbstractContextManager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
-from rocketgram._core import Nomogram, NomogramRecord
+from rocketgram._core import Nomogram, NomogramRecord, open_results
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-__all__ = ["RenderReport", "render_pdf", "png_name"]
+__all__ = ["RenderReport", "png_name", "render_pdf"]
 
 #: A4 landscape, inches.
 A4_LANDSCAPE = (11.69, 8.27)
 #: Rows of the contents table per page.
 CONTENTS_ROWS = 38
+
+
+def _pdf_settings() -> AbstractContextManager[None]:
+    """Light compression and TrueType fonts: measured 25-30 % less time per page than
+    matplotlib's defaults (level 6, Type 3 fonts), for a file about 9 % larger."""
+    import matplotlib
+
+    return matplotlib.rc_context({"pdf.compression": 1, "pdf.fonttype": 42})
 
 
 @dataclass(frozen=True)
@@ -200,6 +213,8 @@ def render_pdf(
     *,
     dpi: int = 150,
     title: str | None = None,
+    source: str | os.PathLike[str] | None = None,
+    workers: int = 1,
 ) -> RenderReport:
     """Writes the nomograms into one PDF: contents page(s), then one A4 page per motor.
 
@@ -222,6 +237,13 @@ def render_pdf(
         Resolution of the PNGs.
     title : str, optional
         Heading of the contents page; default names the manufacturers.
+    source : str or os.PathLike, optional
+        The results file ``records`` were read from. With it and ``workers > 1`` the motor
+        pages are drawn by that many processes, each reading the file itself, and joined
+        with pypdf (if pypdf is missing, or for fewer than two pages per worker, the pages
+        are drawn here, one after the other).
+    workers : int, default 1
+        Processes drawing motor pages (see ``source``).
 
     Returns
     -------
@@ -236,7 +258,6 @@ def render_pdf(
     OSError
         The PDF or a PNG cannot be written.
     """
-    import matplotlib
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.backends.backend_pdf import PdfPages
     from matplotlib.figure import Figure
@@ -244,7 +265,8 @@ def render_pdf(
     from rocketgram import plot
 
     started = time.monotonic()
-    nomos = [_nomogram_of(r) for r in records]
+    items = list(records)
+    nomos = [_nomogram_of(r) for r in items]
     if not nomos:
         raise ValueError("render_pdf: no records to render")
     target = Path(path)
@@ -270,24 +292,42 @@ def render_pdf(
     )
     os.close(fd)
     pngs: list[Path] = []
+
+    def contents(pdf: Any) -> None:
+        for c in range(n_contents):
+            chunk = rows[c * CONTENTS_ROWS : (c + 1) * CONTENTS_ROWS]
+            _contents_page(fig, chunk, c + 1, n_contents, title)
+            pdf.savefig(fig)
+
+    parallel = (
+        source is not None
+        and workers > 1
+        and len(nomos) >= 2 * workers
+        and all(isinstance(r, NomogramRecord) for r in items)
+        and _have_pypdf()
+    )
     try:
-        # Light compression and TrueType fonts: measured 25-30 % less time per page than the
-        # defaults (level 6, Type 3), for a file about 9 % larger.
-        with matplotlib.rc_context({"pdf.compression": 1, "pdf.fonttype": 42}), PdfPages(
-            temp_name, metadata={"Title": title, "Creator": "rocketgram"}
-        ) as pdf:
-            for c in range(n_contents):
-                chunk = rows[c * CONTENTS_ROWS : (c + 1) * CONTENTS_ROWS]
-                _contents_page(fig, chunk, c + 1, n_contents, title)
-                pdf.savefig(fig)
-            for i, nomo in enumerate(nomos):
-                plot.nomogram(nomo, fig=fig)
-                pdf.savefig(fig)
-                if png_path is not None:
-                    out = png_path / png_name(first_page + i, nomo)
-                    fig.savefig(out, dpi=dpi, format="png")
-                    pngs.append(out)
-                bar.step(nomo.motor.designation)
+        with _pdf_settings():
+            if parallel:
+                assert source is not None
+                indices = [r.index for r in items if isinstance(r, NomogramRecord)]
+                pngs = _parallel_pages(
+                    Path(source), indices, first_page, contents, Path(temp_name), title,
+                    png_path, dpi, bar, workers,
+                )
+            else:
+                with PdfPages(
+                    temp_name, metadata={"Title": title, "Creator": "rocketgram"}
+                ) as pdf:
+                    contents(pdf)
+                    for i, nomo in enumerate(nomos):
+                        plot.nomogram(nomo, fig=fig)
+                        pdf.savefig(fig)
+                        if png_path is not None:
+                            out = png_path / png_name(first_page + i, nomo)
+                            fig.savefig(out, dpi=dpi, format="png")
+                            pngs.append(out)
+                        bar.step(nomo.motor.designation)
         os.chmod(temp_name, 0o644)
         os.replace(temp_name, target)
     except BaseException:
@@ -305,3 +345,102 @@ def render_pdf(
         pngs=tuple(pngs),
         seconds=time.monotonic() - started,
     )
+
+
+def _have_pypdf() -> bool:
+    try:
+        import pypdf  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _parallel_pages(
+    source: Path,
+    indices: list[int],
+    first_page: int,
+    contents: Any,
+    out: Path,
+    title: str,
+    png_dir: Path | None,
+    dpi: int,
+    bar: _Progress,
+    workers: int,
+) -> list[Path]:
+    """Draws the motor pages in ``workers`` processes, in chunks of consecutive pages, each
+    chunk into its own PDF; then joins the contents and the chunks, in order, into ``out``."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    import pypdf
+    from matplotlib.backends.backend_pdf import PdfPages
+
+    # Small chunks keep the progress bar moving; each chunk repeats its font subsets.
+    size = max(1, min(16, math.ceil(len(indices) / (4 * workers))))
+    chunks = [indices[i : i + size] for i in range(0, len(indices), size)]
+    parts = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        contents_pdf = parts / "contents.pdf"
+        with PdfPages(contents_pdf) as pdf:
+            contents(pdf)
+        chunk_pdfs = [parts / f"{k:05d}.pdf" for k in range(len(chunks))]
+        pngs: list[list[Path]] = [[] for _ in chunks]
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+            futures = {
+                pool.submit(
+                    _render_chunk, str(source), chunk, first_page + k * size,
+                    str(chunk_pdfs[k]), str(png_dir) if png_dir else None, dpi,
+                ): k
+                for k, chunk in enumerate(chunks)
+            }
+            for done in as_completed(futures):
+                designations, written = done.result()
+                pngs[futures[done]] = [Path(p) for p in written]
+                for d in designations:
+                    bar.step(d)
+        writer = pypdf.PdfWriter()
+        for part in (contents_pdf, *chunk_pdfs):
+            writer.append(str(part))
+        writer.add_metadata({"/Title": title, "/Creator": "rocketgram"})
+        with open(out, "wb") as fh:
+            writer.write(fh)
+    finally:
+        shutil.rmtree(parts, ignore_errors=True)
+    return [p for chunk in pngs for p in chunk]
+
+
+#: Per worker process: the open results files and the reused figure.
+_WORKER: dict[str, Any] = {}
+
+
+def _render_chunk(
+    source: str, indices: list[int], first_page: int, out: str, png_dir: str | None, dpi: int
+) -> tuple[list[str], list[str]]:
+    """Worker: the motor pages of records ``indices`` of ``source`` into the PDF ``out``."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.backends.backend_pdf import PdfPages
+    from matplotlib.figure import Figure
+
+    from rocketgram import plot
+
+    results = _WORKER.get(source)
+    if results is None:
+        results = _WORKER[source] = open_results(source)
+    fig = _WORKER.get("figure")
+    if fig is None:
+        fig = _WORKER["figure"] = Figure(figsize=A4_LANDSCAPE)
+        FigureCanvasAgg(fig)
+    designations: list[str] = []
+    pngs: list[str] = []
+    with _pdf_settings(), PdfPages(out) as pdf:
+        for j, i in enumerate(indices):
+            nomo = results[i].nomogram
+            plot.nomogram(nomo, fig=fig)
+            pdf.savefig(fig)
+            if png_dir is not None:
+                path = os.path.join(png_dir, png_name(first_page + j, nomo))
+                fig.savefig(path, dpi=dpi, format="png")
+                pngs.append(path)
+            designations.append(nomo.motor.designation)
+    return designations, pngs

@@ -232,3 +232,25 @@ def test_render_pdf_contents_and_nomograms(
     with pytest.raises(TypeError, match="NomogramRecord"):
         render_pdf(["J350W"], tmp_path / "bad.pdf", progress=False)  # type: ignore[list-item]
     assert not (tmp_path / "none.pdf").exists() and not (tmp_path / "bad.pdf").exists()
+
+
+def test_pages_drawn_by_worker_processes_equal_pages_drawn_here(
+    tmp_path: Path, results_file: Path, results: rocketgram.Results
+) -> None:
+    from rocketgram.render import render_pdf
+
+    pypdf = pytest.importorskip("pypdf")
+    records = [results[1], results[0], results[1], results[0]]  # any order, repeats too
+    serial = render_pdf(records, tmp_path / "s.pdf", png_dir=tmp_path / "s", progress=False)
+    parallel = render_pdf(records, tmp_path / "p.pdf", png_dir=tmp_path / "p", progress=False,
+                          source=results_file, workers=2)
+    assert parallel.pages == serial.pages == 1 + 4
+    assert len(pypdf.PdfReader(tmp_path / "p.pdf").pages) == 5 == pdf_pages(tmp_path / "p.pdf")
+    # The same pages, in the same order: the PNGs of both are byte for byte the same.
+    assert [p.name for p in parallel.pngs] == [p.name for p in serial.pngs]
+    for a, b in zip(parallel.pngs, serial.pngs):
+        assert a.read_bytes() == b.read_bytes(), a.name
+    text = pypdf.PdfReader(tmp_path / "p.pdf").pages[2].extract_text()
+    assert results[0].designation in text
+    # Only the two PDFs and the PNG folders are left: the worker chunks are removed.
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["p", "p.pdf", "s", "s.pdf"]
