@@ -327,22 +327,24 @@ impl DensityTable {
     }
 
     /// The piece holding geometric height `z` and its local coordinate, if inside the table.
+    ///
+    /// The cell index comes without a float-to-integer conversion: adding `2^52` to
+    /// `u - 1/2` (`u` the height in cells) rounds it to `floor(u)` (a tie at a cell edge may
+    /// pick either neighbour, both valid there) in the low mantissa bits, and subtracting the
+    /// bits of `2^52` leaves the index; below the table, above it, for infinities and NaN the
+    /// difference wraps to a huge value, so one bounds check decides in or out.
     #[inline(always)]
     fn piece(&self, z: f64) -> Option<(&Piece, f64)> {
-        let u = (z - TABLE_MIN_M) * (1.0 / CELL_M);
-        if (0.0..CELLS as f64).contains(&u) {
-            // `u` is in range, so the truncation is exact and non-negative.
-            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
-            let cell = &self.cells[u as usize];
-            let p = if z < cell.split {
-                &cell.below
-            } else {
-                &cell.above
-            };
-            Some((p, (z - p.center) * p.scale))
+        const ROUND: f64 = 4_503_599_627_370_496.0; // 2^52
+        let u = (z - (TABLE_MIN_M + 0.5 * CELL_M)) * (1.0 / CELL_M);
+        let index = (u + ROUND).to_bits().wrapping_sub(ROUND.to_bits());
+        let cell = self.cells.get(usize::try_from(index).ok()?)?;
+        let p = if z < cell.split {
+            &cell.below
         } else {
-            None
-        }
+            &cell.above
+        };
+        Some((p, (z - p.center) * p.scale))
     }
 
     /// Density (kg/m^3) and its height derivative (kg/m^4) at geometric height `z`.

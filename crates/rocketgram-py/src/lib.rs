@@ -21,8 +21,6 @@ use pyo3::prelude::*;
 #[pymodule]
 mod _core {
     #[pymodule_export]
-    use super::units::{parse_diameter, parse_length, parse_mass};
-    #[pymodule_export]
     use super::batch::{PyBatchReport, write_nomograms};
     #[pymodule_export]
     use super::flight::{PyFlightResult, PyTrajectory, flight, standard_density};
@@ -35,6 +33,8 @@ mod _core {
     };
     #[pymodule_export]
     use super::results::{PyFailure, PyNomogramRecord, PyResults, open_results};
+    #[pymodule_export]
+    use super::units::{parse_diameter, parse_length, parse_mass};
 
     use super::*;
     use rocketgram_core::nomogram::{FLAG_HIGH_MACH, FLAG_LOW_THRUST_TO_WEIGHT, FLAG_NO_LIFTOFF};
