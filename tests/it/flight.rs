@@ -790,6 +790,64 @@ fn drag_too_strong_for_the_fixed_step_is_an_error_not_a_number() {
     }
 }
 
+/// The burn's maximum Mach number (evaluated lazily, skipping nodes dominated by a faster and
+/// higher one below the tropopause) against the Mach number of every recorded burn node,
+/// each evaluated exactly: subsonic and supersonic burns, from sea level and from a site whose
+/// burn crosses the tropopause, in both integrated models.
+#[test]
+fn max_mach_is_the_largest_mach_number_of_the_burn_nodes() {
+    let fast = motor(
+        &[
+            (0.0, 0.0),
+            (0.02, 900.0),
+            (0.8, 700.0),
+            (2.5, 150.0),
+            (2.6, 0.0),
+        ],
+        0.6,
+        0.9,
+        &[],
+    );
+    let mut crossed = false;
+    for (m, mass, k) in [
+        (synthetic_j(), 3.0, 4e-3),
+        (fast.clone(), 1.2, 1e-3),
+        (fast, 1.6, 6e-3),
+    ] {
+        for altitude_m in [0.0, 10_500.0] {
+            let site = LaunchSite {
+                altitude_m,
+                temperature_offset_k: 0.0,
+            };
+            for config in [Model::Curve, Model::Atmosphere].map(FlightConfig::new) {
+                let fm = model(&m, &site, &config);
+                let area_cw = k / fm.site_density_kg_m3();
+                let rocket = Rocket {
+                    liftoff_mass_kg: mass,
+                    drag: Drag::Body {
+                        diameter_m: (4.0 * area_cw / std::f64::consts::PI).sqrt(),
+                        c_w: 1.0,
+                    },
+                };
+                let f = fm.simulate(&rocket, true).unwrap();
+                assert_eq!(f.apex.status, FlightStatus::Apex);
+                let burn = f.trajectory.iter().filter(|s| s.t_s <= f.apex.t_b);
+                let exact = burn.clone().map(|s| s.mach).fold(0.0, f64::max);
+                let top = burn.map(|s| s.h_m).fold(0.0, f64::max);
+                crossed |= altitude_m + top > 11_100.0;
+                assert!(exact > 0.2, "{exact}");
+                assert!(
+                    rel(f.apex.max_mach, exact) < 1e-12,
+                    "{:?} at {altitude_m} m: {} vs {exact}",
+                    config.model,
+                    f.apex.max_mach
+                );
+            }
+        }
+    }
+    assert!(crossed, "some burn must cross the tropopause");
+}
+
 /// Every bit of an apex result (`==` would let `0.0 == -0.0` pass).
 fn apex_bits(r: &Result<Apex, Error>) -> Result<[u64; 9], Error> {
     r.clone().map(|a| {

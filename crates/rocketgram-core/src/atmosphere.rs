@@ -45,6 +45,8 @@ const HYDRO: f64 = G0_US76 * MOLAR_MASS_AIR / R_STAR;
 const LAYER_BASE_M: [f64; 7] = [
     0.0, 11_000.0, 20_000.0, 32_000.0, 47_000.0, 51_000.0, 71_000.0,
 ];
+/// Geopotential height of the tropopause (top of the lowest layer, which cools with height), m.
+pub(crate) const TROPOPAUSE_GEOPOTENTIAL_M: f64 = LAYER_BASE_M[1];
 /// Signed lapse rates `dT/dH` of the seven layers, K/m.
 const LAPSE_K_PER_M: [f64; 7] = [-0.0065, 0.0, 0.001, 0.0028, 0.0, -0.0028, -0.002];
 

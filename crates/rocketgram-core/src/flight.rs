@@ -17,7 +17,10 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use crate::atmosphere::{DensityTable, EARTH_RADIUS_US76_M, StandardAtmosphere, speed_of_sound};
+use crate::atmosphere::{
+    DensityTable, EARTH_RADIUS_US76_M, StandardAtmosphere, TROPOPAUSE_GEOPOTENTIAL_M,
+    geometric_height_m, speed_of_sound,
+};
 use crate::closed_form;
 use crate::error::{Error, Result};
 use crate::gravity::{Gravity, GravityModel, STANDARD_GRAVITY};
@@ -440,6 +443,9 @@ pub struct FlightModel {
     site_speed_of_sound_m_s: f64,
     /// A lower bound of the speed of sound anywhere, m/s (skips Mach evaluations).
     min_speed_of_sound_m_s: f64,
+    /// Height above the site of the tropopause (11 km geopotential), m: below it the speed of
+    /// sound falls with height, so a faster and higher node has the larger Mach number.
+    tropopause_h_m: f64,
     atmosphere: StandardAtmosphere,
     /// Shared between models of the same temperature offset ([`DensityTable::shared`]).
     table: Arc<DensityTable>,
@@ -638,9 +644,23 @@ impl Recorder for Vec<Sample> {
 #[derive(Debug, Clone, Copy, Default)]
 struct BurnMax {
     max_v: f64,
+    /// Largest Mach number of the nodes evaluated so far (see [`BurnMax::settled`]).
     max_mach: f64,
     max_h: f64,
     t_max_h: f64,
+    /// `(h, v)` of the latest candidate node whose Mach number is not evaluated yet; it is at
+    /// least that of every candidate dropped unevaluated since the last evaluation.
+    pending: (f64, f64),
+}
+
+impl BurnMax {
+    /// The maxima with the pending node's Mach number included (the burn is over).
+    #[inline(always)]
+    fn settled<const ATM: bool>(mut self, env: &Env<'_, ATM>) -> Self {
+        let (h, v) = self.pending;
+        self.max_mach = self.max_mach.max(env.mach(h, v));
+        self
+    }
 }
 
 /// State at the end of the burn phase.
@@ -774,6 +794,7 @@ impl FlightModel {
             site_density_kg_m3,
             site_speed_of_sound_m_s: site_state.speed_of_sound_m_s,
             min_speed_of_sound_m_s,
+            tropopause_h_m: geometric_height_m(TROPOPAUSE_GEOPOTENTIAL_M) - site.altitude_m,
             atmosphere,
             table,
             table_site_density_kg_m3,
@@ -1164,7 +1185,7 @@ impl FlightModel {
                 status: FlightStatus::SinksBeforeBurnout,
                 h: 0.0,
                 v: 0.0,
-                max: *max,
+                max: max.settled(env),
             }));
         }
         if h > max.max_h {
@@ -1174,9 +1195,17 @@ impl FlightModel {
         if v > max.max_v {
             max.max_v = v;
         }
-        // Mach only where it can beat the maximum so far (a >= min_speed_of_sound).
+        // Mach only where it can beat the maximum so far (a >= min_speed_of_sound), and lazily:
+        // a candidate replaces the pending one unevaluated if it is at least as fast and as high
+        // below the tropopause (the speed of sound falls with height there; constant in the
+        // curve model), which holds at nearly every step while the rocket accelerates.
         if v > max.max_mach * self.min_speed_of_sound_m_s {
-            max.max_mach = max.max_mach.max(env.mach(h, v));
+            let (h_p, v_p) = max.pending;
+            let dominates = v >= v_p && h >= h_p && (!ATM || h <= self.tropopause_h_m);
+            if !dominates {
+                max.max_mach = max.max_mach.max(env.mach(h_p, v_p));
+            }
+            max.pending = (h, v);
         }
         None
     }
@@ -1230,7 +1259,7 @@ impl FlightModel {
                 }
             }
         }
-        Ok(Burnout::at_end(h, v, max))
+        Ok(Burnout::at_end(h, v, max.settled(env)))
     }
 
     /// Samples of the coast: the nodes of the last RK4 coast (ending at `t_fine`; none if the
@@ -1610,7 +1639,7 @@ impl FlightModel {
         std::array::from_fn(|l| {
             ended[l]
                 .take()
-                .unwrap_or_else(|| Ok(Burnout::at_end(h[l], v[l], max[l])))
+                .unwrap_or_else(|| Ok(Burnout::at_end(h[l], v[l], max[l].settled(&envs[l]))))
         })
     }
 
