@@ -404,7 +404,7 @@ def nomogram(
     extra_apogee: Sequence[float] = ...,
     extra_apex_time: Sequence[float] = ...,
     delay_tolerance: float = 1.0,
-    support_points: int = 40,
+    support_points: int = 20,
     site_altitude: float = 0.0,
     model: _Model = ...,
     temperature_offset: float = 0.0,

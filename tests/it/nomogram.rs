@@ -31,7 +31,26 @@ fn quantity_at(model: &FlightModel, q: Quantity, mass: f64, k: f64) -> f64 {
     }
 }
 
-/// Every support point lies on the level to 1e-9 and every spline stays within 1e-3.
+/// The point at `t` of a cubic Bézier segment whose control points are in data coordinates,
+/// drawn in chart coordinates (mass linear, `K` logarithmic: the default axes), by de Casteljau.
+fn bezier_at(seg: &[[f64; 2]; 4], t: f64) -> [f64; 2] {
+    let mut q: Vec<[f64; 2]> = seg.iter().map(|p| [p[0], p[1].ln()]).collect();
+    while q.len() > 1 {
+        q = q
+            .windows(2)
+            .map(|w| {
+                [
+                    w[0][0] + t * (w[1][0] - w[0][0]),
+                    w[0][1] + t * (w[1][1] - w[0][1]),
+                ]
+            })
+            .collect();
+    }
+    [q[0][0], q[0][1].exp()]
+}
+
+/// Every support point lies on the level to 1e-9, and every spline, sampled here at a quarter,
+/// half and three quarters of each segment and evaluated on the true surface, within 1e-3.
 fn check_line(fm: &FlightModel, line: &LevelLine, what: &str) {
     for piece in &line.pieces {
         assert!(piece.support.len() >= 2);
@@ -51,10 +70,21 @@ fn check_line(fm: &FlightModel, line: &LevelLine, what: &str) {
                 "{what}: support point off its level by {rel}"
             );
         }
-        // The Bézier segments join the support points in order.
+        // The Bézier segments join the support points in order, and stay on the level.
         for (seg, w) in piece.control.iter().zip(piece.support.windows(2)) {
             assert_eq!(seg[0], w[0]);
             assert_eq!(seg[3], w[1]);
+            for t in [0.25, 0.5, 0.75] {
+                let [mass, k] = bezier_at(seg, t);
+                let v = quantity_at(fm, line.quantity, mass, k);
+                let rel = ((v - line.target) / line.target).abs();
+                assert!(
+                    rel < 1e-3,
+                    "{what}: {:?} = {}: spline at t = {t} of a segment misses by {rel}",
+                    line.quantity,
+                    line.target
+                );
+            }
         }
     }
 }
@@ -101,7 +131,8 @@ fn every_line_of_motors_a_to_o_sits_on_the_true_surface() {
                 "{what}: no line at {}",
                 line.target
             );
-            assert!(line.pieces.iter().all(|p| p.support.len() >= 40));
+            let least = NomogramOptions::default().support_points;
+            assert!(line.pieces.iter().all(|p| p.support.len() >= least));
             check_line(&fm, line, &what);
             lines += 1;
             worst = worst.max(line.max_rel_deviation());

@@ -463,7 +463,7 @@ pub fn surface(
 ///     Apex-time lines wanted on top of the round ones, s.
 /// delay_tolerance : float, default 1.0
 ///     Half width of the delay bands, s.
-/// support_points : int, default 40
+/// support_points : int, default 20
 ///     Support points per line piece.
 /// site_altitude, model, temperature_offset, g0, gravity, rho
 ///     As for :func:`flight`.
@@ -481,7 +481,7 @@ pub fn surface(
 #[pyfunction]
 #[pyo3(signature = (motor, *, grid = None, mass_range = None, k_range = None,
     k_scale = "log".to_owned(), max_lines = 15, extra_apogee = Vec::new(),
-    extra_apex_time = Vec::new(), delay_tolerance = 1.0, support_points = 40,
+    extra_apex_time = Vec::new(), delay_tolerance = 1.0, support_points = 20,
     site_altitude = 0.0, model = "atmosphere".to_owned(), temperature_offset = 0.0,
     g0 = rocketgram_core::STANDARD_GRAVITY, gravity = None, rho = None))]
 #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python function
