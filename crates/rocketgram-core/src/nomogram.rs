@@ -54,8 +54,7 @@ pub struct NomogramOptions {
     /// Half width of the delay bands, s.
     pub delay_tolerance_s: f64,
     /// Equally spaced support points per line piece to start from; the fit inserts more where
-    /// a segment's midpoint misses the level by more than 1e-4. 20 (was 40) costs 29 % less
-    /// time per nomogram and every line stays within its 1e-4 check.
+    /// a segment's midpoint misses the level by more than 1e-4.
     pub support_points: usize,
 }
 
@@ -71,6 +70,8 @@ impl Default for NomogramOptions {
             extra_apogee_m: Vec::new(),
             extra_apex_time_s: Vec::new(),
             delay_tolerance_s: 1.0,
+            // 20 rather than 40: 29 % less time per nomogram, and every line still passes its
+            // 1e-4 midpoint check (inserted points take care of the sharp bends).
             support_points: 20,
         }
     }
