@@ -76,6 +76,22 @@ def _catalog_dir(given: str | None) -> str:
     return given or os.environ.get("ROCKETGRAM_CATALOG") or "catalog"
 
 
+def _add_page_options(p: argparse.ArgumentParser) -> None:
+    """The options of every subcommand that draws pages."""
+    p.add_argument("--png", metavar="DIR", help="also write one PNG per motor page into DIR")
+    p.add_argument(
+        "--dpi", type=int, default=150, metavar="N", help="PNG resolution (default 150)"
+    )
+    p.add_argument(
+        "--jobs",
+        type=_positive_int,
+        default=os.cpu_count() or 1,
+        metavar="N",
+        help="processes drawing pages (default: every core)",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
+
+
 def add_nomograms(subparsers: Any) -> None:
     """Registers ``nomograms``."""
     p = subparsers.add_parser(
@@ -99,7 +115,6 @@ def add_nomograms(subparsers: Any) -> None:
     p.add_argument(
         "--results", metavar="MCAP", help="results file to keep (default: <PDF name>.mcap)"
     )
-    p.add_argument("--png", metavar="DIR", help="also write one PNG per motor page into DIR")
     p.add_argument("--manufacturer", metavar="NAME", help="only this manufacturer's motors")
     p.add_argument(
         "--motor",
@@ -150,15 +165,7 @@ def add_nomograms(subparsers: Any) -> None:
     p.add_argument(
         "--threads", type=_positive_int, metavar="N", help="worker threads (default: all cores)"
     )
-    p.add_argument("--dpi", type=int, default=150, metavar="N", help="PNG resolution (150)")
-    p.add_argument(
-        "--jobs",
-        type=_positive_int,
-        default=os.cpu_count() or 1,
-        metavar="N",
-        help="processes drawing pages (default: every core)",
-    )
-    p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
+    _add_page_options(p)
     p.set_defaults(func=run_nomograms)
 
 
@@ -274,12 +281,6 @@ def add_render(subparsers: Any) -> None:
         "-o", "--out", required=True, metavar="PDF", help="the PDF to write (replaced atomically)"
     )
     p.add_argument(
-        "--png", metavar="DIR", help="also write one PNG per motor page (150 dpi) into DIR"
-    )
-    p.add_argument(
-        "--dpi", type=int, default=150, metavar="N", help="PNG resolution (default 150)"
-    )
-    p.add_argument(
         "--motor",
         action="append",
         default=[],
@@ -289,14 +290,7 @@ def add_render(subparsers: Any) -> None:
     p.add_argument(
         "--manufacturer", metavar="NAME", help="only this manufacturer's motors (or: where to look)"
     )
-    p.add_argument(
-        "--jobs",
-        type=_positive_int,
-        default=os.cpu_count() or 1,
-        metavar="N",
-        help="processes drawing pages (default: every core)",
-    )
-    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    _add_page_options(p)
     p.set_defaults(func=run_render)
 
 
