@@ -27,16 +27,7 @@ where
         path: path.to_owned(),
         source,
     };
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    std::fs::create_dir_all(dir).map_err(io_err)?;
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".rocketgram-")
-        .suffix(".part")
-        .tempfile_in(dir)
-        .map_err(io_err)?;
+    let mut tmp = temp_file_beside(path)?;
     {
         let mut w = std::io::BufWriter::new(tmp.as_file_mut());
         write(&mut w).map_err(io_err)?;
@@ -45,6 +36,28 @@ where
     tmp.as_file().sync_all().map_err(io_err)?;
     tmp.persist(path).map_err(|e| io_err(e.error))?;
     Ok(())
+}
+
+/// A new temporary file in the directory of `path` (created if needed), so that renaming it
+/// onto `path` is atomic; it is removed when dropped unless persisted.
+///
+/// # Errors
+/// [`Error::Io`] naming `path` if the directory or the file cannot be created.
+pub fn temp_file_beside(path: &Path) -> Result<tempfile::NamedTempFile> {
+    let io_err = |source| Error::Io {
+        path: path.to_owned(),
+        source,
+    };
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    std::fs::create_dir_all(dir).map_err(io_err)?;
+    tempfile::Builder::new()
+        .prefix(".rocketgram-")
+        .suffix(".part")
+        .tempfile_in(dir)
+        .map_err(io_err)
 }
 
 #[cfg(test)]

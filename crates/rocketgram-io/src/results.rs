@@ -485,21 +485,7 @@ impl NomogramWriter {
     /// # Errors
     /// [`Error::Io`] if the temporary file beside `path` cannot be created.
     pub fn create(path: &Path) -> Result<Self> {
-        let io_err = |source| Error::Io {
-            path: path.to_owned(),
-            source,
-        };
-        let dir = match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        std::fs::create_dir_all(dir).map_err(io_err)?;
-        let (file, temp) = tempfile::Builder::new()
-            .prefix(".rocketgram-")
-            .suffix(".part")
-            .tempfile_in(dir)
-            .map_err(io_err)?
-            .into_parts();
+        let (file, temp) = crate::atomic::temp_file_beside(path)?.into_parts();
         let options = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .profile("")
