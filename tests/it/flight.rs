@@ -720,6 +720,29 @@ fn curve_and_atmosphere_match_the_reference_on_catalogue_motors_a_to_o() {
     }
 }
 
+/// Light, fast rockets on classes J–O (thrust-to-weight 20 and 40, one motor diameter,
+/// `c_w = 0.3`, sea level and 1400 m): Mach 2–4.5, apexes up to 31 km, across the layer
+/// boundaries at 11 and 20 km. Outside the 1e-7 reference set; measured worst 6.2e-6 (equal
+/// coast steps gave 2.4e-5, which this bound rejects).
+#[test]
+fn light_fast_rockets_stay_within_1e_5_of_the_reference() {
+    let mut cases = Vec::new();
+    for m in catalogue_motors() {
+        if !"JKLMNO".contains(m.curve.impulse_class().to_string().as_str()) {
+            continue;
+        }
+        for (ttw, site_m) in [(20.0, 0.0), (40.0, 1400.0)] {
+            let mass = (m.curve.average_thrust_n() / (ttw * 9.80665)).max(1.1 * m.loaded_mass_kg);
+            let rho = StandardAtmosphere::standard().density(site_m);
+            let k = rho * std::f64::consts::PI * m.diameter_m * m.diameter_m / 4.0 * 0.3;
+            cases.push((m.clone(), mass, k, site_m));
+        }
+    }
+    assert!(cases.len() >= 40, "{} cases", cases.len());
+    let (eh, et) = worst_errors(&cases, &FlightConfig::new(Model::Atmosphere));
+    assert!(eh < 1e-5 && et < 1e-5, "h_S {eh:e}, t_S {et:e}");
+}
+
 /// Error against the reference versus step counts (run with `--ignored --nocapture`); the
 /// default steps were chosen from this table.
 #[test]

@@ -183,13 +183,15 @@ pub struct Steps {
 impl Default for Steps {
     /// Chosen by measurement against the adaptive reference (`tests/it/reference.rs`) over
     /// 120 rockets on 60 catalogue motors of classes A–O: worst relative error in `h_S` and
-    /// `t_S` 3.1e-8 (`curve`) and 4.0e-8 (`atmosphere`). Without `burn_min` no per-segment
+    /// `t_S` 2.5e-8 (`curve`) and 5.0e-8 (`atmosphere`). Without `burn_min` no per-segment
     /// count reaches 1e-7 (5 per segment: 4e-5), because some curves have long segments.
+    /// The coast steps grow from half the mean at burnout (see `CoastMesh`): 56 graded steps
+    /// are as accurate as 80 equal ones (`atmosphere`: 80 equal 4.0e-8, 56 equal 1.6e-7).
     fn default() -> Self {
         Self {
             per_segment: 3,
             burn_min: 100,
-            coast: 80,
+            coast: 56,
         }
     }
 }
@@ -515,23 +517,38 @@ impl<const ATM: bool> Env<'_, ATM> {
         Air { h, g, dg, kd, dkd }
     }
 
+    /// The air of a first step from `(h, v)` over `dt`, evaluated exactly at its stage heights.
+    #[inline(always)]
+    fn step_air(&self, (h, v): (f64, f64), dt: f64) -> StepAir {
+        StepAir {
+            start: self.air_linear(h),
+            mid: self.air_linear(h + 0.5 * dt * v),
+            end: self.air_linear(h + dt * v),
+        }
+    }
+
     /// One RK4 step of `h' = v`, `v' = F/m - g(h) - kd(h) v|v| / m` from `(h, v)` over `dt`,
-    /// with `(F/m, 1/m)` at the start, middle and end of the step; `air` carries the air data
-    /// linearised near `h` from the previous step and is updated for the next one.
+    /// with `(F/m, 1/m)` at the start, middle and end of the step; the next step is `dt_next`
+    /// long. `air` carries the air data of this step and is updated for the next one.
     ///
-    /// Without a drag shape, gravity and density are evaluated exactly at the predictor
-    /// heights `h + v dt/2` and `h + v dt` and linearised from there: stage 3 sits
-    /// `dt^2 k1 / 4` and stage 4 `dt^2 k2 / 2` above them, and the next step starts within
-    /// `~dt^2 a / 2` of the second (centimetres to a metre), so the neglected second-order term
-    /// is below 1e-9 relative in `rho`. This takes every table lookup off the chain of
-    /// dependent stages (the step is latency-bound), needs two lookups per step, and keeps the
-    /// result a smooth function of the inputs. With a drag shape every stage is exact.
+    /// Without a drag shape, gravity and density are linearised about the middle and the end
+    /// of the step (`h + v dt/2`, `h + v dt`) and the start takes the previous step's end. The
+    /// two lookups happen one step **ahead**, at heights predicted from the previous step's
+    /// start and first stage (`h + dt v + dt^2 k1 / 2` and so on), which miss by
+    /// `O(dt^3 da/dt)`, millimetres; stage 3 sits `dt^2 k1 / 4` and stage 4 `dt^2 k2 / 2` above
+    /// them. The neglected second-order term is below 1e-9 relative in `rho`, and the result
+    /// stays a smooth function of the inputs. The point: a lookup needs only `v` and the old
+    /// `h`, so it overlaps the rest of the step instead of sitting on the chain of dependent
+    /// stages that bounds a single flight (measured: 7.5 to 5.9 µs per `atmosphere` apex
+    /// together with the graded coast, and no change against the reference: 3.3e-8 in `h_S`,
+    /// and 6.2e-6 at worst on light Mach 2–4.5 rockets, where equal coast steps gave 2.4e-5).
+    /// With a drag shape every stage is exact.
     #[inline(always)]
     fn step(
         &self,
         (h, v): (f64, f64),
-        dt: f64,
-        air: &mut Air,
+        (dt, dt_next): (f64, f64),
+        air: &mut StepAir,
         start: (f64, f64),
         mid: (f64, f64),
         end: (f64, f64),
@@ -550,32 +567,74 @@ impl<const ATM: bool> Env<'_, ATM> {
             v4 = v + dt * k3;
             k4 = self.accel(h + dt * v3, v4, end.0, end.1);
         } else if !ATM && !self.inverse_square {
-            // Constant air and gravity: nothing depends on the height.
-            let air = (self.g0, self.k_half);
-            k1 = acc(air, start, v);
-            v2 = v + hd * k1;
-            k2 = acc(air, mid, v2);
-            v3 = v + hd * k2;
-            k3 = acc(air, mid, v3);
-            v4 = v + dt * k3;
-            k4 = acc(air, end, v4);
+            return self.step_constant_air((h, v), dt, start, mid, end);
         } else {
             let p2 = h + hd * v;
             let p4 = h + dt * v;
-            let air2 = self.air_linear(p2);
-            let air4 = self.air_linear(p4);
-            k1 = acc(air.at(h), start, v);
+            let StepAir {
+                start: air1,
+                mid: air2,
+                end: air4,
+            } = *air;
+            k1 = acc(air1.at(h), start, v);
+            // The next step's air, at heights predicted from this step's start with the first
+            // stage's acceleration taken at `air1`'s base (it then waits for `v` only).
+            let k1_pred = acc((air1.g, air1.kd), start, v);
+            let h_pred = (dt * v + (hd * dt) * k1_pred) + h;
+            let v_pred = v + dt * k1_pred;
+            let next_mid = self.air_linear(h_pred + (0.5 * dt_next) * v_pred);
+            let next_end = self.air_linear(h_pred + dt_next * v_pred);
             v2 = v + hd * k1;
-            k2 = acc((air2.g, air2.kd), mid, v2);
+            k2 = acc(air2.at(p2), mid, v2);
             v3 = v + hd * k2;
             k3 = acc(air2.at(p2 + hd * hd * k1), mid, v3);
             v4 = v + dt * k3;
             k4 = acc(air4.at(p4 + dt * hd * k2), end, v4);
-            *air = air4;
+            *air = StepAir {
+                start: air4,
+                mid: next_mid,
+                end: next_end,
+            };
         }
         (
             h + dt / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4),
             v + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4),
+        )
+    }
+
+    /// [`Self::step`] in constant air and gravity, where nothing depends on the height and the
+    /// four stages form one chain of dependent operations through the velocity. Each stage's
+    /// velocity is written as `(v + c a) - (c kd/m) v|v|` with `a = F/m - g`: the thrust, gravity
+    /// and drag terms are ready before the velocity they multiply, so a stage adds four
+    /// dependent operations (`|v|`, two multiplications, a subtraction) instead of seven.
+    /// Measured: 25 % less time per `curve` apex. (With a tabulated atmosphere the step is
+    /// bound by its operation count instead, and the extra operations of this form cost more
+    /// than the shorter chain saves, measured too.)
+    #[inline(always)]
+    fn step_constant_air(
+        &self,
+        (h, v): (f64, f64),
+        dt: f64,
+        start: (f64, f64),
+        mid: (f64, f64),
+        end: (f64, f64),
+    ) -> (f64, f64) {
+        let (hd, sixth) = (0.5 * dt, dt / 6.0);
+        // `(F/m - g, kd/m)` of a stage.
+        let terms = |(f_m, inv_m): (f64, f64)| (f_m - self.g0, self.k_half * inv_m);
+        let sq = |v: f64| v * v.abs();
+        let ((a1, c1), (a2, c2), (a4, c4)) = (terms(start), terms(mid), terms(end));
+        let s1 = sq(v);
+        let v2 = (v + hd * a1) - (hd * c1) * s1;
+        let s2 = sq(v2);
+        let v3 = (v + hd * a2) - (hd * c2) * s2;
+        let s3 = sq(v3);
+        let v4 = (v + dt * a2) - (dt * c2) * s3;
+        let s4 = sq(v4);
+        let (k1, k2, k3) = (a1 - c1 * s1, a2 - c2 * s2, a2 - c2 * s3);
+        (
+            h + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4),
+            (v + sixth * (k1 + 2.0 * k2 + 2.0 * k3 + a4)) - (sixth * c4) * s4,
         )
     }
 
@@ -603,6 +662,44 @@ impl<const ATM: bool> Env<'_, ATM> {
     }
 }
 
+/// Share of the mean step the first coast step takes; the steps then grow linearly to
+/// `2 - COAST_GRADE` times the mean at the apex. Measured over the reference set at 56 steps:
+/// 0.5 gives the smallest worst error (3.3e-8 in `h_S`, 5.0e-8 in `t_S`); 1 (equal steps)
+/// 1.6e-7, 0.4 5.5e-8, 0.7 5.7e-8.
+const COAST_GRADE: f64 = 0.5;
+
+/// The RK4 steps of a coast of duration `span` in `n` steps, short where the rocket is fast:
+/// the drag, and with it the RK4 error per step, is largest right after burnout, while near
+/// the apex the speed is small and the motion nearly free fall.
+#[derive(Clone, Copy)]
+struct CoastMesh {
+    first: f64,
+    growth: f64,
+}
+
+impl CoastMesh {
+    fn new(span: f64, n: u32) -> Self {
+        let mean = span / f64::from(n);
+        let growth = 2.0 * (1.0 - COAST_GRADE) * mean / f64::from(n);
+        Self {
+            first: COAST_GRADE * mean + 0.5 * growth,
+            growth,
+        }
+    }
+
+    /// Length of step `k` (0-based).
+    #[inline(always)]
+    fn dt(&self, k: u32) -> f64 {
+        self.first + self.growth * f64::from(k)
+    }
+
+    /// Time from the start to the end of the first `k` steps.
+    fn elapsed(&self, k: u32) -> f64 {
+        let k = f64::from(k);
+        k * self.first + 0.5 * self.growth * k * (k - 1.0)
+    }
+}
+
 /// Gravity and drag factor linearised about a height (see [`Env::step`]).
 #[derive(Clone, Copy)]
 struct Air {
@@ -620,6 +717,15 @@ impl Air {
         let d = h - self.h;
         (self.g + self.dg * d, self.kd + self.dkd * d)
     }
+}
+
+/// The air of one RK4 step (see [`Env::step`]): linearised about the step's start and about
+/// the (predicted) heights of its middle and end stages.
+#[derive(Clone, Copy)]
+struct StepAir {
+    start: Air,
+    mid: Air,
+    end: Air,
 }
 
 /// Collects trajectory samples, or nothing (the hot path).
@@ -1143,6 +1249,15 @@ impl FlightModel {
         }
     }
 
+    /// The step length of the burn after segment `j` (whose steps are `dt` long): that of
+    /// segment `j + 1`, or `dt` after the last one (the coast then starts afresh).
+    #[inline(always)]
+    fn first_step_after(&self, j: usize, dt: f64) -> f64 {
+        self.segments
+            .get(j + 1)
+            .map_or(dt, |s| s.dt / f64::from(s.steps))
+    }
+
     /// `(F/m, 1/m)` at `tau` into segment `s` for liftoff mass `m`.
     #[inline(always)]
     fn mass_at(&self, m: f64, s: &Segment, tau: f64) -> (f64, f64) {
@@ -1221,7 +1336,8 @@ impl FlightModel {
     ) -> Result<Burnout> {
         let (mut h, mut v) = (0.0_f64, 0.0_f64);
         let mut max = BurnMax::default();
-        let mut air = env.air_linear(0.0);
+        // At rest on the pad: every stage of the first step is at the ground.
+        let mut air = env.step_air((0.0, 0.0), 0.0);
         for (idx, s) in self.segments[j0..].iter().enumerate() {
             let start = if idx == 0 { tau0 } else { 0.0 };
             let n = s.steps;
@@ -1229,17 +1345,19 @@ impl FlightModel {
             if dt.is_nan() || dt <= 0.0 {
                 continue;
             }
+            let dt_after = self.first_step_after(j0 + idx, dt);
             let (mut f_a, mut im_a) = self.mass_at(m, s, start);
             for k in 0..n {
                 let tau = start + f64::from(k) * dt;
-                let tau_e = if k + 1 == n {
-                    s.dt
+                let (tau_e, dt_next) = if k + 1 == n {
+                    (s.dt, dt_after)
                 } else {
-                    start + f64::from(k + 1) * dt
+                    (start + f64::from(k + 1) * dt, dt)
                 };
                 let (f_m, im_m) = self.mass_at(m, s, tau + 0.5 * dt);
                 let (f_e, im_e) = self.mass_at(m, s, tau_e);
-                (h, v) = env.step((h, v), dt, &mut air, (f_a, im_a), (f_m, im_m), (f_e, im_e));
+                let dts = (dt, dt_next);
+                (h, v) = env.step((h, v), dts, &mut air, (f_a, im_a), (f_m, im_m), (f_e, im_e));
                 f_a = f_e;
                 im_a = im_e;
                 let t = s.t0 + tau_e;
@@ -1318,17 +1436,18 @@ impl FlightModel {
         n: u32,
         rec: &mut R,
     ) -> Result<(f64, f64)> {
-        let dt = (t_end - self.burn_time_s) / f64::from(n);
+        let mesh = CoastMesh::new(t_end - self.burn_time_s, n);
         let inv_m = 1.0 / m0;
 
         let coast = (0.0, inv_m);
         let (mut h, mut v) = (h_b, v_b);
-        let mut air = env.air_linear(h);
+        let mut air = env.step_air((h, v), mesh.dt(0));
         for k in 0..n {
-            (h, v) = env.step((h, v), dt, &mut air, coast, coast, coast);
+            let dts = (mesh.dt(k), mesh.dt(k + 1));
+            (h, v) = env.step((h, v), dts, &mut air, coast, coast, coast);
             if R::ON {
                 rec.push(Sample {
-                    t_s: self.burn_time_s + f64::from(k + 1) * dt,
+                    t_s: self.burn_time_s + mesh.elapsed(k + 1),
                     h_m: h,
                     v_m_s: v,
                     a_m_s2: env.accel(h, v, 0.0, inv_m),
@@ -1438,7 +1557,7 @@ impl FlightModel {
         {
             // The speed only falls during the coast: the first step has the largest drag
             // rate (checked on the last pass only).
-            let dt = (t_end - t_b) / f64::from(self.steps.coast);
+            let dt = CoastMesh::new(t_end - t_b, self.steps.coast).dt(0);
             let drag_rate = 2.0 * env.k_half * v_b.abs() * dt / m0;
             if drag_rate > MAX_DRAG_RATE {
                 return FineStep::Done(Err(Error::TooStiff {
@@ -1585,7 +1704,7 @@ impl FlightModel {
         let mut h = [0.0_f64; N];
         let mut v = [0.0_f64; N];
         let mut max = [BurnMax::default(); N];
-        let mut air: [Air; N] = std::array::from_fn(|l| envs[l].air_linear(0.0));
+        let mut air: [StepAir; N] = std::array::from_fn(|l| envs[l].step_air((0.0, 0.0), 0.0));
         let mut ended: [Option<Result<Burnout>>; N] = std::array::from_fn(|_| None);
         let mut running = N;
         'segments: for (idx, s) in self.segments[j0..].iter().enumerate() {
@@ -1595,13 +1714,14 @@ impl FlightModel {
             if dt.is_nan() || dt <= 0.0 {
                 continue;
             }
+            let dt_after = self.first_step_after(j0 + idx, dt);
             let (mut f_a, mut im_a) = self.mass_at(m, s, start);
             for k in 0..n {
                 let tau = start + f64::from(k) * dt;
-                let tau_e = if k + 1 == n {
-                    s.dt
+                let (tau_e, dt_next) = if k + 1 == n {
+                    (s.dt, dt_after)
                 } else {
-                    start + f64::from(k + 1) * dt
+                    (start + f64::from(k + 1) * dt, dt)
                 };
                 let (f_m, im_m) = self.mass_at(m, s, tau + 0.5 * dt);
                 let (f_e, im_e) = self.mass_at(m, s, tau_e);
@@ -1609,7 +1729,7 @@ impl FlightModel {
                     if ended[l].is_none() {
                         (h[l], v[l]) = envs[l].step(
                             (h[l], v[l]),
-                            dt,
+                            (dt, dt_next),
                             &mut air[l],
                             (f_a, im_a),
                             (f_m, im_m),
@@ -1654,16 +1774,19 @@ impl FlightModel {
         n: u32,
         active: &[bool; N],
     ) -> [Result<(f64, f64)>; N] {
-        let dt: [f64; N] = std::array::from_fn(|l| (t_end[l] - self.burn_time_s) / f64::from(n));
+        let mesh: [CoastMesh; N] =
+            std::array::from_fn(|l| CoastMesh::new(t_end[l] - self.burn_time_s, n));
         let inv_m = 1.0 / m0;
         let coast = (0.0, inv_m);
         let (mut h, mut v) = (*hb, *vb);
-        let mut air: [Air; N] = std::array::from_fn(|l| envs[l].air_linear(h[l]));
-        for _ in 0..n {
+        let mut air: [StepAir; N] =
+            std::array::from_fn(|l| envs[l].step_air((h[l], v[l]), mesh[l].dt(0)));
+        for k in 0..n {
             for l in 0..N {
                 if active[l] {
+                    let dts = (mesh[l].dt(k), mesh[l].dt(k + 1));
                     (h[l], v[l]) =
-                        envs[l].step((h[l], v[l]), dt[l], &mut air[l], coast, coast, coast);
+                        envs[l].step((h[l], v[l]), dts, &mut air[l], coast, coast, coast);
                 }
             }
         }
