@@ -176,7 +176,9 @@ pub struct Steps {
     /// At least this many steps over the whole burn: a segment of duration `dt` gets
     /// `max(per_segment, ceil(burn_min dt / t_B))` steps, so long segments are subdivided.
     pub burn_min: u32,
-    /// Steps of the coast from burnout to the apex.
+    /// Steps of the coast from burnout to the apex. They are graded: the first takes half the
+    /// mean length, and they grow evenly to 1.5 times it at the apex (the drag, and with it the
+    /// error per step, is largest right after burnout).
     pub coast: u32,
 }
 
