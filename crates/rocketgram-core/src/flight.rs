@@ -188,7 +188,8 @@ impl Default for Steps {
     /// `t_S` 2.5e-8 (`curve`) and 5.0e-8 (`atmosphere`). Without `burn_min` no per-segment
     /// count reaches 1e-7 (5 per segment: 4e-5), because some curves have long segments.
     /// The coast steps grow from half the mean at burnout (see `CoastMesh`): 56 graded steps
-    /// are as accurate as 80 equal ones (`atmosphere`: 80 equal 4.0e-8, 56 equal 1.6e-7).
+    /// are as accurate as 80 equal ones (`atmosphere`: 80 equal 4.0e-8; 60 equal 1.2e-7,
+    /// 50 equal 2.6e-7).
     fn default() -> Self {
         Self {
             per_segment: 3,
@@ -666,8 +667,8 @@ impl<const ATM: bool> Env<'_, ATM> {
 
 /// Share of the mean step the first coast step takes; the steps then grow linearly to
 /// `2 - COAST_GRADE` times the mean at the apex. Measured over the reference set at 56 steps:
-/// 0.5 gives the smallest worst error (3.3e-8 in `h_S`, 5.0e-8 in `t_S`); 1 (equal steps)
-/// 1.6e-7, 0.4 5.5e-8, 0.7 5.7e-8.
+/// 0.5 gives the smallest worst error (3.3e-8 in `h_S`, 5.0e-8 in `t_S`); 0.4 5.5e-8, 0.7
+/// 5.7e-8 (equal steps, 1: 1.2e-7 at 60 steps, 2.6e-7 at 50).
 const COAST_GRADE: f64 = 0.5;
 
 /// The RK4 steps of a coast of duration `span` in `n` steps, short where the rocket is fast:
@@ -769,6 +770,18 @@ impl BurnMax {
         self.max_mach = self.max_mach.max(env.mach(h, v));
         self
     }
+}
+
+/// The times and thrust per mass of one burn step ([`FlightModel::burn_step`]).
+struct BurnStep {
+    /// Start and end of the step, s into its segment.
+    tau: f64,
+    tau_e: f64,
+    /// Length of the step after this one, s.
+    dt_next: f64,
+    /// `(F/m, 1/m)` at the middle and the end of the step.
+    mid: (f64, f64),
+    end: (f64, f64),
 }
 
 /// State at the end of the burn phase.
@@ -1260,6 +1273,32 @@ impl FlightModel {
             .map_or(dt, |s| s.dt / f64::from(s.steps))
     }
 
+    /// Step `k` of the burn on segment `s` for liftoff mass `m`, the segment's steps `dt` long
+    /// from `start` into it and `dt_after` the first step after it (shared by [`Self::burn`]
+    /// and [`Self::burn_lanes`]; the last step ends exactly at the segment's end).
+    #[inline(always)]
+    fn burn_step(
+        &self,
+        m: f64,
+        s: &Segment,
+        (start, dt, dt_after): (f64, f64, f64),
+        k: u32,
+    ) -> BurnStep {
+        let tau = start + f64::from(k) * dt;
+        let (tau_e, dt_next) = if k + 1 == s.steps {
+            (s.dt, dt_after)
+        } else {
+            (start + f64::from(k + 1) * dt, dt)
+        };
+        BurnStep {
+            tau,
+            tau_e,
+            dt_next,
+            mid: self.mass_at(m, s, tau + 0.5 * dt),
+            end: self.mass_at(m, s, tau_e),
+        }
+    }
+
     /// `(F/m, 1/m)` at `tau` into segment `s` for liftoff mass `m`.
     #[inline(always)]
     fn mass_at(&self, m: f64, s: &Segment, tau: f64) -> (f64, f64) {
@@ -1350,14 +1389,13 @@ impl FlightModel {
             let dt_after = self.first_step_after(j0 + idx, dt);
             let (mut f_a, mut im_a) = self.mass_at(m, s, start);
             for k in 0..n {
-                let tau = start + f64::from(k) * dt;
-                let (tau_e, dt_next) = if k + 1 == n {
-                    (s.dt, dt_after)
-                } else {
-                    (start + f64::from(k + 1) * dt, dt)
-                };
-                let (f_m, im_m) = self.mass_at(m, s, tau + 0.5 * dt);
-                let (f_e, im_e) = self.mass_at(m, s, tau_e);
+                let BurnStep {
+                    tau,
+                    tau_e,
+                    dt_next,
+                    mid: (f_m, im_m),
+                    end: (f_e, im_e),
+                } = self.burn_step(m, s, (start, dt, dt_after), k);
                 let dts = (dt, dt_next);
                 (h, v) = env.step((h, v), dts, &mut air, (f_a, im_a), (f_m, im_m), (f_e, im_e));
                 f_a = f_e;
@@ -1557,8 +1595,11 @@ impl FlightModel {
         if let Some((d, dh)) = local
             && (d.abs() < APEX_TOL_S || d.abs() <= ACCEPT_SHARE * (t_end - t_b))
         {
-            // The speed only falls during the coast: the first step has the largest drag
-            // rate (checked on the last pass only).
+            // The drag rate of step k is `K v_k dt_k / m`: the speed only falls and the steps
+            // grow (at most 3x, see `CoastMesh`), so a later step can exceed the first only
+            // where the drag barely slows the rocket over the first steps, that is where the
+            // first rate is below about 1/28 and every rate below 0.11; wherever the bound
+            // matters, the first step has the largest rate (checked on the last pass only).
             let dt = CoastMesh::new(t_end - t_b, self.steps.coast).dt(0);
             let drag_rate = 2.0 * env.k_half * v_b.abs() * dt / m0;
             if drag_rate > MAX_DRAG_RATE {
@@ -1719,14 +1760,13 @@ impl FlightModel {
             let dt_after = self.first_step_after(j0 + idx, dt);
             let (mut f_a, mut im_a) = self.mass_at(m, s, start);
             for k in 0..n {
-                let tau = start + f64::from(k) * dt;
-                let (tau_e, dt_next) = if k + 1 == n {
-                    (s.dt, dt_after)
-                } else {
-                    (start + f64::from(k + 1) * dt, dt)
-                };
-                let (f_m, im_m) = self.mass_at(m, s, tau + 0.5 * dt);
-                let (f_e, im_e) = self.mass_at(m, s, tau_e);
+                let BurnStep {
+                    tau,
+                    tau_e,
+                    dt_next,
+                    mid: (f_m, im_m),
+                    end: (f_e, im_e),
+                } = self.burn_step(m, s, (start, dt, dt_after), k);
                 for l in 0..N {
                     if ended[l].is_none() {
                         (h[l], v[l]) = envs[l].step(
