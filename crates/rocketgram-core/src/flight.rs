@@ -173,8 +173,10 @@ pub struct Steps {
     /// Steps on every linear segment of the thrust curve (also on the partial segment after
     /// liftoff), so every breakpoint is a step boundary.
     pub per_segment: u32,
-    /// At least this many steps over the whole burn: a segment of duration `dt` gets
-    /// `max(per_segment, ceil(burn_min dt / t_B))` steps, so long segments are subdivided.
+    /// At least this many steps over the whole burn, spread in proportion to the square root
+    /// of the thrust: a segment of duration `dt` and mean thrust `F` gets
+    /// `max(per_segment, ceil(burn_min sqrt(F) dt / sum(sqrt(F) dt)))` steps, so long segments
+    /// are subdivided and the thrust peak gets more steps than the tail.
     pub burn_min: u32,
     /// Steps of the coast from burnout to the apex. They are graded: the first takes half the
     /// mean length, and they grow evenly to 1.5 times it at the apex (the drag, and with it the
@@ -184,16 +186,17 @@ pub struct Steps {
 
 impl Default for Steps {
     /// Chosen by measurement against the adaptive reference (`tests/it/reference.rs`) over
-    /// 120 rockets on 60 catalogue motors of classes A–O: worst relative error in `h_S` and
-    /// `t_S` 2.5e-8 (`curve`) and 5.0e-8 (`atmosphere`). Without `burn_min` no per-segment
-    /// count reaches 1e-7 (5 per segment: 4e-5), because some curves have long segments.
-    /// The coast steps grow from half the mean at burnout (see `CoastMesh`): 56 graded steps
-    /// are as accurate as 80 equal ones (`atmosphere`: 80 equal 4.0e-8; 60 equal 1.2e-7,
-    /// 50 equal 2.6e-7).
+    /// 120 rockets on 60 catalogue motors of classes A–O: worst relative error in `h_S` /
+    /// `t_S` 3.9e-8 / 1.4e-8 (`curve`) and 3.9e-8 / 4.8e-8 (`atmosphere`). Without `burn_min`
+    /// no per-segment count reaches 1e-7 (5 per segment: 4e-5), because some curves have long
+    /// segments. Spread by `sqrt(F)`, 70 burn steps are as accurate as 100 spread by time
+    /// (`atmosphere` `h_S` 3.3e-8; by time 70 gives 9.8e-8, by `F` 7.1e-8): 97 instead of 119
+    /// burn steps on average over the set. The coast steps grow from half the mean at burnout
+    /// (see `CoastMesh`): 56 graded steps are as accurate as 80 equal ones (60 equal: 1.2e-7).
     fn default() -> Self {
         Self {
             per_segment: 3,
-            burn_min: 100,
+            burn_min: 70,
             coast: 56,
         }
     }
@@ -667,8 +670,8 @@ impl<const ATM: bool> Env<'_, ATM> {
 
 /// Share of the mean step the first coast step takes; the steps then grow linearly to
 /// `2 - COAST_GRADE` times the mean at the apex. Measured over the reference set at 56 steps:
-/// 0.5 gives the smallest worst error (3.3e-8 in `h_S`, 5.0e-8 in `t_S`); 0.4 5.5e-8, 0.7
-/// 5.7e-8 (equal steps, 1: 1.2e-7 at 60 steps, 2.6e-7 at 50).
+/// 0.5 gives the smallest worst error (3.9e-8 in `h_S`, 4.8e-8 in `t_S`; 0.35: 3.8e-8 and
+/// 5.6e-8, 0.65: 5.5e-8 and 4.0e-8; equal steps, 1: 1.2e-7 at 60 steps, 2.6e-7 at 50).
 const COAST_GRADE: f64 = 0.5;
 
 /// The RK4 steps of a coast of duration `span` in `n` steps, short where the rocket is fast:
@@ -875,13 +878,14 @@ impl FlightModel {
             curve.thrusts_n(),
             curve.cumulative_impulse_ns(),
         );
-        let t_b = curve.burn_time_s();
         let steps = config.steps;
-        let segments = (0..t.len() - 1)
-            .filter(|&i| t[i + 1] > t[i])
+        let burning = || (0..t.len() - 1).filter(|&i| t[i + 1] > t[i]);
+        let weight = |i: usize| (0.5 * (f[i] + f[i + 1])).sqrt() * (t[i + 1] - t[i]);
+        let total_weight: f64 = burning().map(weight).sum();
+        let segments = burning()
             .map(|i| {
                 let dt = t[i + 1] - t[i];
-                let share = (f64::from(steps.burn_min) * dt / t_b).ceil();
+                let share = (f64::from(steps.burn_min) * weight(i) / total_weight).ceil();
                 // `share` is at most burn_min (<= 1e6), so the conversion is exact.
                 #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
                 let share = share as u32;
