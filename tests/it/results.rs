@@ -542,7 +542,7 @@ fn cli_nomograms_isolates_a_failing_motor_and_exits_non_zero() {
         "8",
         "--threads",
         "2",
-        "--out",
+        "-o", // the short form, as in the Python CLI
         out.to_str().unwrap(),
         "--json-index",
     ]);

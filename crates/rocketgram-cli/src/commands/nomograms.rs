@@ -44,7 +44,12 @@ pub struct NomogramsArgs {
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub threads: Option<u16>,
     /// Results file (MCAP)
-    #[arg(long, value_name = "FILE", default_value = "nomograms.mcap")]
+    #[arg(
+        long,
+        short = 'o',
+        value_name = "FILE",
+        default_value = "nomograms.mcap"
+    )]
     pub out: PathBuf,
     /// Also write `<out>.json`: one entry per motor with its status
     #[arg(long)]
