@@ -482,8 +482,7 @@ impl<const ATM: bool> Env<'_, ATM> {
     fn air(&self, h: f64, v: f64) -> (f64, f64) {
         let z = self.z_site + h;
         let g = if self.inverse_square {
-            let r = EARTH_RADIUS_US76_M / (EARTH_RADIUS_US76_M + z);
-            self.g0 * r * r
+            self.inverse_square_gravity(z).0
         } else {
             self.g0
         };
@@ -502,15 +501,23 @@ impl<const ATM: bool> Env<'_, ATM> {
         }
     }
 
+    /// Inverse-square gravity `g0 R^2 / (R + z)^2` and its height derivative `-2 g / (R + z)` at
+    /// altitude `z`, written so that only two multiplications follow the division (as
+    /// `g0 (R / (R + z))^2` five did, and that chain was the longest of a step's air lookup).
+    #[inline(always)]
+    fn inverse_square_gravity(&self, z: f64) -> (f64, f64) {
+        let q = 1.0 / (EARTH_RADIUS_US76_M + z);
+        let g = (self.g0 * (EARTH_RADIUS_US76_M * EARTH_RADIUS_US76_M)) * (q * q);
+        (g, g * (-2.0 * q))
+    }
+
     /// Without a drag shape: gravity, the drag factor `kd` and their height derivatives at
     /// height `h` above the site.
     #[inline(always)]
     fn air_linear(&self, h: f64) -> Air {
         let z = self.z_site + h;
         let (g, dg) = if self.inverse_square {
-            let r = EARTH_RADIUS_US76_M / (EARTH_RADIUS_US76_M + z);
-            let g = self.g0 * r * r;
-            (g, -2.0 * g * r * (1.0 / EARTH_RADIUS_US76_M))
+            self.inverse_square_gravity(z)
         } else {
             (self.g0, 0.0)
         };
@@ -527,7 +534,7 @@ impl<const ATM: bool> Env<'_, ATM> {
     #[inline(always)]
     fn step_air(&self, (h, v): (f64, f64), dt: f64) -> StepAir {
         StepAir {
-            start: self.air_linear(h),
+            start: self.air_linear(h).at(h),
             mid: self.air_linear(h + 0.5 * dt * v),
             end: self.air_linear(h + dt * v),
         }
@@ -538,16 +545,17 @@ impl<const ATM: bool> Env<'_, ATM> {
     /// long. `air` carries the air data of this step and is updated for the next one.
     ///
     /// Without a drag shape, gravity and density are linearised about the middle and the end
-    /// of the step (`h + v dt/2`, `h + v dt`) and the start takes the previous step's end. The
-    /// two lookups happen one step **ahead**, at heights predicted from the previous step's
-    /// start and first stage (`h + dt v + dt^2 k1 / 2` and so on), which miss by
-    /// `O(dt^3 da/dt)`, millimetres; stage 3 sits `dt^2 k1 / 4` and stage 4 `dt^2 k2 / 2` above
-    /// them. The neglected second-order term is below 1e-9 relative in `rho`, and the result
-    /// stays a smooth function of the inputs. The point: a lookup needs only `v` and the old
-    /// `h`, so it overlaps the rest of the step instead of sitting on the chain of dependent
-    /// stages that bounds a single flight (measured: 7.5 to 5.9 µs per `atmosphere` apex
-    /// together with the graded coast, and no change against the reference: 3.3e-8 in `h_S`,
-    /// and 6.2e-6 at worst on light Mach 2–4.5 rockets, where equal coast steps gave 2.4e-5).
+    /// of the step (`h + v dt/2`, `h + v dt`), and the start takes the previous step's end
+    /// linearisation at the new height (evaluated as that step finishes). The two lookups
+    /// happen one step **ahead**, at heights predicted from the previous step's start and first
+    /// stage (`h + dt v + dt^2 k1 / 2` and so on), which miss by `O(dt^3 da/dt)`, millimetres;
+    /// stage 3 sits `dt^2 k1 / 4` and stage 4 `dt^2 k2 / 2` above them. The neglected
+    /// second-order term is below 1e-9 relative in `rho`, and the result stays a smooth
+    /// function of the inputs. The point: a lookup needs only the first stage, so it overlaps
+    /// the rest of the step instead of sitting on the chain of dependent stages that bounds a
+    /// single flight (measured: 7.5 to 5.9 µs per `atmosphere` apex together with the graded
+    /// coast, and no change against the reference: 3.3e-8 in `h_S`, and 6.2e-6 at worst on
+    /// light Mach 2–4.5 rockets, where equal coast steps gave 2.4e-5).
     /// With a drag shape every stage is exact.
     #[inline(always)]
     fn step(
@@ -582,12 +590,10 @@ impl<const ATM: bool> Env<'_, ATM> {
                 mid: air2,
                 end: air4,
             } = *air;
-            k1 = acc(air1.at(h), start, v);
-            // The next step's air, at heights predicted from this step's start with the first
-            // stage's acceleration taken at `air1`'s base (it then waits for `v` only).
-            let k1_pred = acc((air1.g, air1.kd), start, v);
-            let h_pred = (dt * v + (hd * dt) * k1_pred) + h;
-            let v_pred = v + dt * k1_pred;
+            k1 = acc(air1, start, v);
+            // The next step's air, at heights predicted from this step's start and first stage.
+            let h_pred = (dt * v + (hd * dt) * k1) + h;
+            let v_pred = v + dt * k1;
             let next_mid = self.air_linear(h_pred + (0.5 * dt_next) * v_pred);
             let next_end = self.air_linear(h_pred + dt_next * v_pred);
             v2 = v + hd * k1;
@@ -596,11 +602,13 @@ impl<const ATM: bool> Env<'_, ATM> {
             k3 = acc(air2.at(p2 + hd * hd * k1), mid, v3);
             v4 = v + dt * k3;
             k4 = acc(air4.at(p4 + dt * hd * k2), end, v4);
+            let h_next = h + dt / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4);
             *air = StepAir {
-                start: air4,
+                start: air4.at(h_next),
                 mid: next_mid,
                 end: next_end,
             };
+            return (h_next, v + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4));
         }
         (
             h + dt / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4),
@@ -725,11 +733,11 @@ impl Air {
     }
 }
 
-/// The air of one RK4 step (see [`Env::step`]): linearised about the step's start and about
+/// The air of one RK4 step (see [`Env::step`]): `(g, kd)` at its start, and linearised about
 /// the (predicted) heights of its middle and end stages.
 #[derive(Clone, Copy)]
 struct StepAir {
-    start: Air,
+    start: (f64, f64),
     mid: Air,
     end: Air,
 }
