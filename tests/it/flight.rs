@@ -250,6 +250,24 @@ fn synthetic_cases() -> Vec<(Motor, f64, f64, f64)> {
     );
     cases.push((ramp.clone(), 0.3, 2e-4, 0.0));
     cases.push((ramp, 1.2, 1e-3, 0.0));
+    // Two pulses with 2 s without thrust between them: the gap gets burn steps too.
+    let two_pulse = motor(
+        &[
+            (0.0, 0.0),
+            (0.05, 60.0),
+            (1.0, 40.0),
+            (1.05, 0.0),
+            (3.0, 0.0),
+            (3.05, 50.0),
+            (4.0, 30.0),
+            (4.05, 0.0),
+        ],
+        0.06,
+        0.12,
+        &[],
+    );
+    cases.push((two_pulse.clone(), 0.6, 1e-3, 0.0));
+    cases.push((two_pulse, 1.5, 4e-3, 0.0));
     cases
 }
 

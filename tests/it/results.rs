@@ -542,7 +542,7 @@ fn cli_nomograms_isolates_a_failing_motor_and_exits_non_zero() {
         "8",
         "--threads",
         "2",
-        "-o", // the short form, as in the Python CLI
+        "-o", // the short form of --out
         out.to_str().unwrap(),
         "--json-index",
     ]);
@@ -664,4 +664,27 @@ fn a_batch_stopped_by_its_callback_writes_no_file_and_says_how_far_it_got() {
     );
     assert!(err.to_string().contains("stopped.mcap"), "{err}");
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+/// `-o aerotech.pdf` (the Python command's output) is refused before any work, with the
+/// command that makes the PDF; nothing is written.
+#[test]
+fn cli_nomograms_refuses_a_pdf_output_and_names_the_python_command() {
+    use clap::Parser;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("aerotech.PDF");
+    let argv = [
+        "rocketgram",
+        "nomograms",
+        "--motor",
+        "J350W",
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    let mut text = Vec::new();
+    let err = rocketgram_cli::run(rocketgram_cli::Cli::parse_from(argv), &mut text).unwrap_err();
+    let msg = err.to_string();
+    assert!(msg.contains("writes the MCAP results file"), "{msg}");
+    assert!(msg.contains("python3 -m rocketgram nomograms"), "{msg}");
+    assert!(!out.exists());
 }

@@ -175,8 +175,9 @@ pub struct Steps {
     pub per_segment: u32,
     /// At least this many steps over the whole burn, spread in proportion to the square root
     /// of the thrust: a segment of duration `dt` and mean thrust `F` gets
-    /// `max(per_segment, ceil(burn_min sqrt(F) dt / sum(sqrt(F) dt)))` steps, so long segments
-    /// are subdivided and the thrust peak gets more steps than the tail.
+    /// `max(per_segment, ceil(burn_min w / sum(w)))` steps, `w = sqrt(max(F, F_avg/16)) dt`, so
+    /// long segments are subdivided, the thrust peak gets more steps than the tail, and a gap
+    /// between two pulses still gets its share.
     pub burn_min: u32,
     /// Steps of the coast from burnout to the apex. They are graded: the first takes half the
     /// mean length, and they grow evenly to 1.5 times it at the apex (the drag, and with it the
@@ -189,9 +190,9 @@ impl Default for Steps {
     /// 120 rockets on 60 catalogue motors of classes A–O: worst relative error in `h_S` /
     /// `t_S` 3.9e-8 / 1.4e-8 (`curve`) and 3.9e-8 / 4.8e-8 (`atmosphere`). Without `burn_min`
     /// no per-segment count reaches 1e-7 (5 per segment: 4e-5), because some curves have long
-    /// segments. Spread by `sqrt(F)`, 70 burn steps are as accurate as 100 spread by time
-    /// (`atmosphere` `h_S` 3.3e-8; by time 70 gives 9.8e-8, by `F` 7.1e-8): 97 instead of 119
-    /// burn steps on average over the set. The coast steps grow from half the mean at burnout
+    /// segments. Spread by `sqrt(F)`, 70 burn steps give the `atmosphere` worst error of 100
+    /// spread by time (`h_S` 3.9e-8 against 3.3e-8; 70 by time gives 9.8e-8, by `F` 7.1e-8;
+    /// `curve` `h_S` went from 2.5e-8 to 3.9e-8): 97 instead of 119 burn steps on average. The coast steps grow from half the mean at burnout
     /// (see `CoastMesh`): 56 graded steps are as accurate as 80 equal ones (60 equal: 1.2e-7).
     fn default() -> Self {
         Self {
@@ -501,6 +502,13 @@ impl<const ATM: bool> Env<'_, ATM> {
         }
     }
 
+    /// Whether air and gravity are constant and there is no drag shape: the coast then has a
+    /// closed form ([`FlightModel::exact_coast`]) and [`Self::step`] the short-chain form.
+    #[inline(always)]
+    fn constant_air(&self) -> bool {
+        !ATM && !self.inverse_square && self.shape.is_none()
+    }
+
     /// Whether [`Self::step`] takes the linearised-air branch (no drag shape, and a tabulated
     /// atmosphere or inverse-square gravity).
     #[inline(always)]
@@ -509,8 +517,8 @@ impl<const ATM: bool> Env<'_, ATM> {
     }
 
     /// Inverse-square gravity `g0 R^2 / (R + z)^2` and its height derivative `-2 g / (R + z)` at
-    /// altitude `z`, written so that only two multiplications follow the division (as
-    /// `g0 (R / (R + z))^2` five did, and that chain was the longest of a step's air lookup).
+    /// altitude `z`, written so that two multiplications follow the division for `g` and three
+    /// for its derivative (`g0 (R / (R + z))^2` had a chain of five).
     #[inline(always)]
     fn inverse_square_gravity(&self, z: f64) -> (f64, f64) {
         let q = 1.0 / (EARTH_RADIUS_US76_M + z);
@@ -537,16 +545,6 @@ impl<const ATM: bool> Env<'_, ATM> {
         Air { h, g, dg, kd, dkd }
     }
 
-    /// The air of a first step from `(h, v)` over `dt`, evaluated exactly at its stage heights.
-    #[inline(always)]
-    fn step_air(&self, (h, v): (f64, f64), dt: f64) -> StepAir {
-        StepAir {
-            start: self.air_linear(h).at(h),
-            mid: self.air_linear(h + 0.5 * dt * v),
-            end: self.air_linear(h + dt * v),
-        }
-    }
-
     /// One RK4 step of `h' = v`, `v' = F/m - g(h) - kd(h) v|v| / m` from `(h, v)` over `dt`,
     /// with `(F/m, 1/m)` at the start, middle and end of the step; the next step is `dt_next`
     /// long. `air` carries the air data of this step and is updated for the next one.
@@ -560,9 +558,9 @@ impl<const ATM: bool> Env<'_, ATM> {
     /// second-order term is below 1e-9 relative in `rho`, and the result stays a smooth
     /// function of the inputs. The point: a lookup needs only the first stage, so it overlaps
     /// the rest of the step instead of sitting on the chain of dependent stages that bounds a
-    /// single flight (measured: 7.5 to 5.9 µs per `atmosphere` apex together with the graded
-    /// coast, and no change against the reference: 3.3e-8 in `h_S`, and 6.2e-6 at worst on
-    /// light Mach 2–4.5 rockets, where equal coast steps gave 2.4e-5).
+    /// single flight (measured when it came: 7.5 to 5.9 µs per `atmosphere` apex together
+    /// with the graded coast, and no change against the reference; with today's steps the
+    /// worst errors are those of [`Steps::default`], and 6.2e-6 on light Mach 2–4.5 rockets).
     /// With a drag shape every stage is exact.
     #[inline(always)]
     fn step(
@@ -711,29 +709,13 @@ struct Air {
     dkd: f64,
 }
 
-impl Air {
-    /// `(g, kd)` at height `h` near `self.h`.
-    #[inline(always)]
-    fn at(&self, h: f64) -> (f64, f64) {
-        let d = h - self.h;
-        (self.g + self.dg * d, self.kd + self.dkd * d)
-    }
-}
-
-/// The air of one RK4 step (see [`Env::step`]): `(g, kd)` at its start, and linearised about
-/// the (predicted) heights of its middle and end stages.
-#[derive(Clone, Copy)]
-struct StepAir {
-    start: (f64, f64),
-    mid: Air,
-    end: Air,
-}
-
 /// `Air` of `N` lanes as structure of arrays: `[h, g, dg, kd, dkd]`, each `[f64; N]`.
 type AirArrays<const N: usize> = [[f64; N]; 5];
 
-/// The [`StepAir`] of `N` lanes as structure of arrays, for [`LaneAir::step`]; also the
-/// air a single flight carries from step to step (`N = 1`).
+/// The air of the current RK4 step of `N` lanes, as structure of arrays (see [`Env::step`]):
+/// `(g, kd)` at the start, and the linearisations about the (predicted) heights of the middle
+/// and end stages. A single flight carries `N = 1`.
+#[derive(Clone, Copy)]
 struct LaneAir<const N: usize> {
     /// `(g, kd)` at the start of the step.
     start: [(f64, f64); N],
@@ -752,27 +734,40 @@ impl<const N: usize> LaneAir<N> {
         ]
     }
 
-    /// The air of first steps from `(h, v)` over `dt` ([`Env::step_air`] per lane).
+    /// The air of first steps from `(h, v)` over `dt`, exact at the stage heights.
     fn new<const ATM: bool>(
         envs: &[Env<'_, ATM>; N],
         h: &[f64; N],
         v: &[f64; N],
         dt: &[f64; N],
     ) -> Self {
-        let air: [StepAir; N] = std::array::from_fn(|l| envs[l].step_air((h[l], v[l]), dt[l]));
+        let start: [Air; N] = std::array::from_fn(|l| envs[l].air_linear(h[l]));
         Self {
-            start: air.map(|a| a.start),
-            mid: Self::arrays(air.map(|a| a.mid)),
-            end: Self::arrays(air.map(|a| a.end)),
+            start: start.map(|a| (a.g, a.kd)),
+            mid: Self::arrays(std::array::from_fn(|l| {
+                envs[l].air_linear(h[l] + 0.5 * dt[l] * v[l])
+            })),
+            end: Self::arrays(std::array::from_fn(|l| {
+                envs[l].air_linear(h[l] + dt[l] * v[l])
+            })),
+        }
+    }
+
+    /// Lane `l` copied from `other` (to park a lane whose flight has ended).
+    fn set_lane(&mut self, l: usize, other: &Self) {
+        self.start[l] = other.start[l];
+        for q in 0..5 {
+            self.mid[q][l] = other.mid[q][l];
+            self.end[q][l] = other.end[q][l];
         }
     }
 
     /// The linearised-air step of [`Env::step`] for `N` lanes at once (`N = 1` is
     /// [`Env::step`] itself, so each lane is bit-identical to a single flight). The lanes'
     /// arithmetic runs in plain loops over arrays, which the compiler partly vectorises, and
-    /// only the table lookups go lane by lane. Measured on the J350W grid against one
-    /// [`Env::step`] per lane with its own [`StepAir`]: 3.84 to 3.00 µs per apex, 55,800 to
-    /// 43,200 instructions.
+    /// only the table lookups go lane by lane. Measured on the J350W grid against the
+    /// previous lanes (one scalar step per lane, each with its own air): 3.84 to 3.00 µs per
+    /// apex, 55,800 to 43,200 instructions.
     #[inline(always)]
     fn step<const ATM: bool>(
         &mut self,
@@ -959,7 +954,10 @@ impl FlightModel {
         );
         let steps = config.steps;
         let burning = || (0..t.len() - 1).filter(|&i| t[i + 1] > t[i]);
-        let weight = |i: usize| (0.5 * (f[i] + f[i + 1])).sqrt() * (t[i + 1] - t[i]);
+        // A gap without thrust between two pulses still needs steps: the weight's thrust is at
+        // least 1/16 of the average (no catalogue curve changes by it).
+        let floor = curve.average_thrust_n() / 16.0;
+        let weight = |i: usize| (0.5 * (f[i] + f[i + 1])).max(floor).sqrt() * (t[i + 1] - t[i]);
         let total_weight: f64 = burning().map(weight).sum();
         let segments = burning()
             .map(|i| {
@@ -1617,9 +1615,8 @@ impl FlightModel {
                 closed_form::fall_since_apex(-v, m0, k, g).map(|(dt, dh)| (-dt, dh))
             }
         };
-        let constant = !ATM && !env.inverse_square && env.shape.is_none();
         let first = arc(h)?;
-        if constant {
+        if env.constant_air() {
             return Some(first);
         }
         arc(h + 0.5 * first.1)
@@ -1628,7 +1625,7 @@ impl FlightModel {
     /// Whether the coast needs no integration: constant air and gravity, no drag shape, where
     /// [`Self::local_coast`] from burnout is the exact solution.
     fn exact_coast<const ATM: bool>(env: &Env<'_, ATM>) -> bool {
-        !ATM && !env.inverse_square && env.shape.is_none()
+        env.constant_air()
     }
 
     /// The first estimate of the apex time: [`Self::local_coast`] from burnout.
@@ -1836,7 +1833,8 @@ impl FlightModel {
         let mut h = [0.0_f64; N];
         let mut v = [0.0_f64; N];
         let mut max = [BurnMax::default(); N];
-        let mut air = LaneAir::new(envs, &h, &v, &[0.0; N]);
+        let pad = LaneAir::new(envs, &h, &v, &[0.0; N]);
+        let mut air = pad;
         let mut ended: [Option<Result<Burnout>>; N] = std::array::from_fn(|_| None);
         let mut running = N;
         'segments: for (idx, s) in self.segments[j0..].iter().enumerate() {
@@ -1859,13 +1857,6 @@ impl FlightModel {
                 let stages = [(f_a, im_a), (f_m, im_m), (f_e, im_e)];
                 if LINEARISED {
                     air.step(envs, (&mut h, &mut v), (&[dt; N], &[dt_next; N]), stages);
-                    // Ended lanes rest on the pad: their values are not used, and garbage
-                    // (NaN after a divergence) would take the slow path of every lookup.
-                    for l in 0..N {
-                        if ended[l].is_some() {
-                            (h[l], v[l]) = (0.0, 0.0);
-                        }
-                    }
                 } else {
                     for l in 0..N {
                         if ended[l].is_none() {
@@ -1887,6 +1878,13 @@ impl FlightModel {
                             running -= 1;
                         }
                     }
+                    // Ended lanes are parked on the pad, air included: their values are not
+                    // used, and garbage (NaN after a divergence, or an unstable stiff lane)
+                    // would take the slow path of every lookup.
+                    if LINEARISED && ended[l].is_some() {
+                        (h[l], v[l]) = (0.0, 0.0);
+                        air.set_lane(l, &pad);
+                    }
                 }
                 if running == 0 {
                     break 'segments;
@@ -1901,7 +1899,7 @@ impl FlightModel {
     }
 
     /// `N` coasts in lockstep over `n` steps each, as structure-of-arrays steps
-    /// ([`LaneAir::step`]); lanes not `active` rest at `(0, 0)` with zero steps. Only for
+    /// ([`LaneAir::step`]); lanes not `active` rest at `(0, 0)` with steps of zero length. Only for
     /// linearised air: a coast in constant air is exact and never integrated
     /// ([`Self::exact_coast`]), and lanes have no drag shape.
     #[allow(clippy::too_many_arguments)]

@@ -149,6 +149,18 @@ pub fn run(
             args.delay_tolerance
         );
     }
+    let is_pdf = args
+        .out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("pdf"));
+    if is_pdf {
+        anyhow::bail!(
+            "--out {}: this command writes the MCAP results file; for the PDF run `python3 -m \
+             rocketgram nomograms ... -o {}`",
+            args.out.display(),
+            args.out.display()
+        );
+    }
     let (site, config) = args.setup.site_and_config();
     site.validate()?;
     let options = NomogramOptions {
