@@ -849,16 +849,91 @@ impl BurnMax {
     }
 }
 
-/// The times and thrust per mass of one burn step ([`FlightModel::burn_step`]).
+/// One step of the burn ([`FlightModel::burn_steps`]).
 struct BurnStep {
-    /// Start and end of the step, s into its segment.
-    tau: f64,
-    tau_e: f64,
-    /// Length of the step after this one, s.
+    /// Start and end of the step, s from ignition.
+    t_begin: f64,
+    t_end: f64,
+    /// Length of this step and of the one after it, s.
+    dt: f64,
     dt_next: f64,
-    /// `(F/m, 1/m)` at the middle and the end of the step.
-    mid: (f64, f64),
-    end: (f64, f64),
+    /// `(F/m, 1/m)` at the start, middle and end of the step.
+    stages: [(f64, f64); 3],
+}
+
+/// The steps of a burn ([`FlightModel::burn_steps`]): step `k` of `n` on segment `j`.
+struct BurnSteps<'a> {
+    model: &'a FlightModel,
+    m: f64,
+    j: usize,
+    k: u32,
+    n: u32,
+    /// Where the steps of segment `j` start (s into it), their length, and the first step's
+    /// length after the segment.
+    start: f64,
+    dt: f64,
+    dt_after: f64,
+    /// `(F/m, 1/m)` at the start of step `k`.
+    at_start: (f64, f64),
+}
+
+impl BurnSteps<'_> {
+    /// Starts segment `j` at `start` into it (no steps if it has no length left).
+    #[inline(always)]
+    fn enter(&mut self, j: usize, start: f64) {
+        self.j = j;
+        self.k = 0;
+        self.n = 0;
+        let Some(s) = self.model.segments.get(j) else {
+            return;
+        };
+        let dt = (s.dt - start) / f64::from(s.steps);
+        if dt.is_nan() || dt <= 0.0 {
+            return;
+        }
+        self.n = s.steps;
+        self.start = start;
+        self.dt = dt;
+        self.dt_after = self.model.first_step_after(j, dt);
+        self.at_start = self.model.mass_at(self.m, s, start);
+    }
+}
+
+impl Iterator for BurnSteps<'_> {
+    type Item = BurnStep;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<BurnStep> {
+        while self.k == self.n {
+            if self.j >= self.model.segments.len() {
+                return None;
+            }
+            self.enter(self.j + 1, 0.0);
+        }
+        let s = &self.model.segments[self.j];
+        let (k, start, dt) = (self.k, self.start, self.dt);
+        let tau = start + f64::from(k) * dt;
+        let (tau_e, dt_next) = if k + 1 == s.steps {
+            (s.dt, self.dt_after)
+        } else {
+            (start + f64::from(k + 1) * dt, dt)
+        };
+        let end = self.model.mass_at(self.m, s, tau_e);
+        let stages = [
+            self.at_start,
+            self.model.mass_at(self.m, s, tau + 0.5 * dt),
+            end,
+        ];
+        self.at_start = end;
+        self.k += 1;
+        Some(BurnStep {
+            t_begin: s.t0 + tau,
+            t_end: s.t0 + tau_e,
+            dt,
+            dt_next,
+            stages,
+        })
+    }
 }
 
 /// State at the end of the burn phase.
@@ -1354,30 +1429,24 @@ impl FlightModel {
             .map_or(dt, |s| s.dt / f64::from(s.steps))
     }
 
-    /// Step `k` of the burn on segment `s` for liftoff mass `m`, the segment's steps `dt` long
-    /// from `start` into it and `dt_after` the first step after it (shared by [`Self::burn`]
-    /// and [`Self::burn_lanes`]; the last step ends exactly at the segment's end).
+    /// The burn's steps for liftoff mass `m` from liftoff (segment `j0`, `tau0` into it), shared
+    /// by [`Self::burn`] and [`Self::burn_lanes`]: `steps` equal steps per segment (on the
+    /// first, over the part after liftoff), the last ending exactly at the segment's end.
     #[inline(always)]
-    fn burn_step(
-        &self,
-        m: f64,
-        s: &Segment,
-        (start, dt, dt_after): (f64, f64, f64),
-        k: u32,
-    ) -> BurnStep {
-        let tau = start + f64::from(k) * dt;
-        let (tau_e, dt_next) = if k + 1 == s.steps {
-            (s.dt, dt_after)
-        } else {
-            (start + f64::from(k + 1) * dt, dt)
+    fn burn_steps(&self, m: f64, j0: usize, tau0: f64) -> BurnSteps<'_> {
+        let mut steps = BurnSteps {
+            model: self,
+            m,
+            j: j0,
+            k: 0,
+            n: 0,
+            start: tau0,
+            dt: 0.0,
+            dt_after: 0.0,
+            at_start: (0.0, 0.0),
         };
-        BurnStep {
-            tau,
-            tau_e,
-            dt_next,
-            mid: self.mass_at(m, s, tau + 0.5 * dt),
-            end: self.mass_at(m, s, tau_e),
-        }
+        steps.enter(j0, tau0);
+        steps
     }
 
     /// `(F/m, 1/m)` at `tau` into segment `s` for liftoff mass `m`.
@@ -1460,42 +1529,23 @@ impl FlightModel {
         let mut max = BurnMax::default();
         // At rest on the pad: every stage of the first step is at the ground.
         let mut air = LaneAir::new(std::array::from_ref(env), &[0.0], &[0.0], &[0.0]);
-        for (idx, s) in self.segments[j0..].iter().enumerate() {
-            let start = if idx == 0 { tau0 } else { 0.0 };
-            let n = s.steps;
-            let dt = (s.dt - start) / f64::from(n);
-            if dt.is_nan() || dt <= 0.0 {
-                continue;
+        for step in self.burn_steps(m, j0, tau0) {
+            let [start, mid, (f_e, im_e)] = step.stages;
+            let dts = (step.dt, step.dt_next);
+            (h, v) = env.step((h, v), dts, &mut air, start, mid, (f_e, im_e));
+            let times = (step.t_begin, step.t_end);
+            if let Some(end) = self.burn_check(env, &mut max, (h, v), times, step.dt, im_e) {
+                return end;
             }
-            let dt_after = self.first_step_after(j0 + idx, dt);
-            let (mut f_a, mut im_a) = self.mass_at(m, s, start);
-            for k in 0..n {
-                let BurnStep {
-                    tau,
-                    tau_e,
-                    dt_next,
-                    mid: (f_m, im_m),
-                    end: (f_e, im_e),
-                } = self.burn_step(m, s, (start, dt, dt_after), k);
-                let dts = (dt, dt_next);
-                (h, v) = env.step((h, v), dts, &mut air, (f_a, im_a), (f_m, im_m), (f_e, im_e));
-                f_a = f_e;
-                im_a = im_e;
-                let t = s.t0 + tau_e;
-                if let Some(end) = self.burn_check(env, &mut max, (h, v), (s.t0 + tau, t), dt, im_e)
-                {
-                    return end;
-                }
-                if R::ON {
-                    rec.push(Sample {
-                        t_s: t,
-                        h_m: h,
-                        v_m_s: v,
-                        a_m_s2: env.accel(h, v, f_e, im_e),
-                        mass_kg: 1.0 / im_e,
-                        mach: env.mach(h, v),
-                    });
-                }
+            if R::ON {
+                rec.push(Sample {
+                    t_s: step.t_end,
+                    h_m: h,
+                    v_m_s: v,
+                    a_m_s2: env.accel(h, v, f_e, im_e),
+                    mass_kg: 1.0 / im_e,
+                    mach: env.mach(h, v),
+                });
             }
         }
         Ok(Burnout::at_end(h, v, max.settled(env)))
@@ -1837,58 +1887,39 @@ impl FlightModel {
         let mut air = pad;
         let mut ended: [Option<Result<Burnout>>; N] = std::array::from_fn(|_| None);
         let mut running = N;
-        'segments: for (idx, s) in self.segments[j0..].iter().enumerate() {
-            let start = if idx == 0 { tau0 } else { 0.0 };
-            let n = s.steps;
-            let dt = (s.dt - start) / f64::from(n);
-            if dt.is_nan() || dt <= 0.0 {
-                continue;
-            }
-            let dt_after = self.first_step_after(j0 + idx, dt);
-            let (mut f_a, mut im_a) = self.mass_at(m, s, start);
-            for k in 0..n {
-                let BurnStep {
-                    tau,
-                    tau_e,
-                    dt_next,
-                    mid: (f_m, im_m),
-                    end: (f_e, im_e),
-                } = self.burn_step(m, s, (start, dt, dt_after), k);
-                let stages = [(f_a, im_a), (f_m, im_m), (f_e, im_e)];
-                if LINEARISED {
-                    air.step(envs, (&mut h, &mut v), (&[dt; N], &[dt_next; N]), stages);
-                } else {
-                    for l in 0..N {
-                        if ended[l].is_none() {
-                            let [a, b, c] = stages;
-                            (h[l], v[l]) = envs[l].step_constant_air((h[l], v[l]), dt, a, b, c);
-                        }
-                    }
-                }
-                f_a = f_e;
-                im_a = im_e;
-                let t = s.t0 + tau_e;
+        for step in self.burn_steps(m, j0, tau0) {
+            let (dt, im_e) = (step.dt, step.stages[2].1);
+            if LINEARISED {
+                let dts = (&[dt; N], &[step.dt_next; N]);
+                air.step(envs, (&mut h, &mut v), dts, step.stages);
+            } else {
                 for l in 0..N {
                     if ended[l].is_none() {
-                        let check = (s.t0 + tau, t);
-                        if let Some(end) =
-                            self.burn_check(&envs[l], &mut max[l], (h[l], v[l]), check, dt, im_e)
-                        {
-                            ended[l] = Some(end);
-                            running -= 1;
-                        }
-                    }
-                    // Ended lanes are parked on the pad, air included: their values are not
-                    // used, and garbage (NaN after a divergence, or an unstable stiff lane)
-                    // would take the slow path of every lookup.
-                    if LINEARISED && ended[l].is_some() {
-                        (h[l], v[l]) = (0.0, 0.0);
-                        air.set_lane(l, &pad);
+                        let [a, b, c] = step.stages;
+                        (h[l], v[l]) = envs[l].step_constant_air((h[l], v[l]), dt, a, b, c);
                     }
                 }
-                if running == 0 {
-                    break 'segments;
+            }
+            for l in 0..N {
+                if ended[l].is_none() {
+                    let check = (step.t_begin, step.t_end);
+                    if let Some(end) =
+                        self.burn_check(&envs[l], &mut max[l], (h[l], v[l]), check, dt, im_e)
+                    {
+                        ended[l] = Some(end);
+                        running -= 1;
+                    }
                 }
+                // Ended lanes are parked on the pad, air included: their values are not used,
+                // and garbage (NaN after a divergence, or an unstable stiff lane) would take
+                // the slow path of every lookup.
+                if LINEARISED && ended[l].is_some() {
+                    (h[l], v[l]) = (0.0, 0.0);
+                    air.set_lane(l, &pad);
+                }
+            }
+            if running == 0 {
+                break;
             }
         }
         std::array::from_fn(|l| {
