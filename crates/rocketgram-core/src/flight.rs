@@ -652,13 +652,18 @@ impl<const ATM: bool> Env<'_, ATM> {
         self.air(h, 0.0).0
     }
 
-    /// Acceleration with thrust per mass `f_m = F/m` and inverse mass `inv_m`, written so that
-    /// the velocity enters through one multiply-add (the RK4 stages are latency-bound).
+    /// Acceleration at height `h` with thrust per mass `f_m = F/m` and inverse mass `inv_m`.
     #[inline(always)]
     fn accel(&self, h: f64, v: f64, f_m: f64, inv_m: f64) -> f64 {
-        let (g, kd) = self.air(h, v);
-        (f_m - g) - (kd * inv_m) * (v * v.abs())
+        acceleration(self.air(h, v), (f_m, inv_m), v)
     }
+}
+
+/// `F/m - g - (kd/m) v|v|` from `(g, kd)` and `(F/m, 1/m)`: the velocity enters through one
+/// multiply-add at the end (the RK4 stages are latency-bound).
+#[inline(always)]
+fn acceleration((g, kd): (f64, f64), (f_m, inv_m): (f64, f64), v: f64) -> f64 {
+    (f_m - g) - (kd * inv_m) * (v * v.abs())
 }
 
 /// Share of the mean step the first coast step takes; the steps then grow linearly to
@@ -767,7 +772,7 @@ impl<const N: usize> LaneAir<N> {
     /// arithmetic runs in plain loops over arrays, which the compiler partly vectorises, and
     /// only the table lookups go lane by lane. Measured on the J350W grid against the
     /// previous lanes (one scalar step per lane, each with its own air): 3.84 to 3.00 µs per
-    /// apex, 55,800 to 43,200 instructions.
+    /// apex, 55,800 to 43,200 instructions (44,100 with today's burn loop).
     #[inline(always)]
     fn step<const ATM: bool>(
         &mut self,
@@ -776,9 +781,7 @@ impl<const N: usize> LaneAir<N> {
         (dt, dt_next): (&[f64; N], &[f64; N]),
         [start, mid, end]: [(f64, f64); 3],
     ) {
-        let acc = |(g, kd): (f64, f64), (f_m, inv_m): (f64, f64), v: f64| {
-            (f_m - g) - (kd * inv_m) * (v * v.abs())
-        };
+        let acc = acceleration;
         let at = |a: &AirArrays<N>, l: usize, x: f64| {
             let d = x - a[0][l];
             (a[1][l] + a[2][l] * d, a[3][l] + a[4][l] * d)
