@@ -140,23 +140,32 @@ impl Marching<'_> {
             Edge::H(i, j + 1),
             Edge::V(i, j),
         ];
-        let crossed: Vec<Edge> = edges
-            .iter()
-            .copied()
-            .filter(|&e| self.crossing(e).is_some())
-            .collect();
-        match crossed.len() {
+        let corners = [
+            self.value(i, j),
+            self.value(i + 1, j),
+            self.value(i + 1, j + 1),
+            self.value(i, j + 1),
+        ];
+        // Most cells are wholly above or below the target: nothing to look at there (this is
+        // run for every cell of every line).
+        let above = corners.map(|v| v >= self.target);
+        if corners.iter().all(|v| v.is_finite()) && above.iter().all(|&a| a == above[0]) {
+            return;
+        }
+        let mut crossed = [edges[0]; 4];
+        let mut n = 0;
+        for &e in &edges {
+            if self.crossing(e).is_some() {
+                crossed[n] = e;
+                n += 1;
+            }
+        }
+        match n {
             2 => out.push((crossed[0], crossed[1])),
             4 => {
                 // Saddle: the cell centre (mean of the corners) decides which corners connect.
-                let corners = [
-                    self.value(i, j),
-                    self.value(i + 1, j),
-                    self.value(i + 1, j + 1),
-                    self.value(i, j + 1),
-                ];
                 let centre_above = corners.iter().sum::<f64>() / 4.0 >= self.target;
-                let first_above = corners[0] >= self.target;
+                let first_above = above[0];
                 let [bottom, right, top, left] = edges;
                 if centre_above == first_above {
                     // Corners 0 and 2 join through the centre: cut off corners 1 and 3.

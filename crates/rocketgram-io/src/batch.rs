@@ -4,10 +4,11 @@
 //!
 //! Motors are handed out in catalogue order to as many feeder threads as the pool has threads;
 //! each feeder runs one nomogram at a time on the rayon pool (whose threads also share the work
-//! inside each nomogram). Results come back to the calling thread, which writes them in the
-//! order given. A feeder does not start a motor more than [`window`] places ahead of the last one
+//! inside each nomogram) and encodes its record there. The encoded records come back to the
+//! calling thread, which compresses and writes them in the order given. A feeder does not start a motor more than [`window`] places ahead of the last one
 //! written, so at most that many finished nomograms wait in memory, whatever the catalogue size.
-//! A motor whose nomogram fails gets a failure record in the file instead. The output does not
+//! A motor whose nomogram fails (or cannot be encoded) gets a failure record in the file
+//! instead. The output does not
 //! depend on the number of threads.
 
 use std::collections::BTreeMap;
@@ -24,7 +25,7 @@ use rocketgram_core::{FlightConfig, LaunchSite};
 use crate::catalog::CatalogMotor;
 use crate::error::{Error, Result};
 use crate::results::{
-    FailureRecord, NomogramRecord, NomogramWriter, WrittenFile, WrittenMessage, nomogram_record,
+    EncodedRecord, FailureRecord, NomogramWriter, WrittenFile, WrittenMessage, nomogram_record,
 };
 
 /// How every motor of a batch is computed.
@@ -109,7 +110,7 @@ pub fn write_nomograms(
     };
     let mut results: Vec<MotorResult> = Vec::with_capacity(total);
     let mut cancelled = false;
-    let (tx, rx) = mpsc::channel::<(usize, std::result::Result<NomogramRecord, String>)>();
+    let (tx, rx) = mpsc::channel::<(usize, std::result::Result<EncodedRecord, String>)>();
 
     std::thread::scope(|scope| -> Result<()> {
         for _ in 0..threads {
@@ -120,13 +121,13 @@ pub fn write_nomograms(
                     let result = pool.install(|| {
                         std::panic::catch_unwind(AssertUnwindSafe(|| {
                             nomogram_record(motors[i], &setup.site, &setup.config, &setup.options)
+                                .map_err(|e| e.to_string())
+                                .and_then(|record| record.encode())
                         }))
                     });
-                    let outcome = match result {
-                        Ok(Ok(record)) => Ok(record),
-                        Ok(Err(e)) => Err(e.to_string()),
-                        Err(panic) => Err(format!("internal error: {}", panic_text(&*panic))),
-                    };
+                    let outcome = result.unwrap_or_else(|panic| {
+                        Err(format!("internal error: {}", panic_text(&*panic)))
+                    });
                     if tx.send((i, outcome)).is_err() {
                         return;
                     }
@@ -141,10 +142,10 @@ pub fn write_nomograms(
             pending.insert(i, outcome);
             while let Some(outcome) = pending.remove(&results.len()) {
                 let result = match outcome {
-                    Ok(record) => match writer.write(&record) {
+                    Ok(record) => match writer.write_encoded(&record) {
                         Ok(message) => Ok(WrittenNomogram {
                             message,
-                            drawn_lines: record.drawn_lines(),
+                            drawn_lines: record.drawn_lines,
                             worst_rel_deviation: record.worst_rel_deviation,
                         }),
                         // The file itself is broken: nothing later could be written either.

@@ -267,6 +267,42 @@ impl NomogramRecord {
     pub fn drawn_lines(&self) -> usize {
         self.lines().filter(|l| !l.pieces.is_empty()).count()
     }
+
+    /// The record as its message, for [`NomogramWriter::write_encoded`]. Encoding costs more
+    /// than the rest of writing, so a batch encodes on the worker that computed the record and
+    /// leaves only compression to the one writing thread.
+    ///
+    /// # Errors
+    /// The reason, naming the motor and the field, for a non-finite number (JSON has none).
+    pub fn encode(&self) -> std::result::Result<EncodedRecord, String> {
+        let bad = |reason: String| {
+            format!(
+                "motor {} ({}): {reason}",
+                self.motor.designation, self.motor.manufacturer
+            )
+        };
+        if let Some(field) = non_finite_field(self) {
+            return Err(bad(format!(
+                "non-finite number at {field}; the results file holds finite numbers only"
+            )));
+        }
+        let data = serde_json::to_vec(self).map_err(|e| bad(format!("cannot encode: {e}")))?;
+        Ok(EncodedRecord {
+            data,
+            drawn_lines: self.drawn_lines(),
+            worst_rel_deviation: self.worst_rel_deviation,
+        })
+    }
+}
+
+/// A nomogram record encoded as its message ([`NomogramRecord::encode`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EncodedRecord {
+    data: Vec<u8>,
+    /// Level and delay lines drawn.
+    pub drawn_lines: usize,
+    /// The worst relative deviation of a drawn line from its level.
+    pub worst_rel_deviation: f64,
 }
 
 /// Computes the nomogram of a catalogue motor and wraps it with its provenance.
@@ -492,7 +528,11 @@ impl NomogramWriter {
             .library(concat!("rocketgram ", env!("CARGO_PKG_VERSION")))
             // Single-threaded zstd: the rayon pool already uses every core, and the output
             // does not depend on the machine.
-            .compression_threads(0);
+            .compression_threads(0)
+            // Level 1, not zstd's default 3: measured on the AeroTech folder, the same size
+            // (43.9 MB against 43.8) at half the compression time, which the one writing thread
+            // spends while the workers compute.
+            .compression_level(1);
         let mut writer = options
             .create(BufWriter::new(file))
             .map_err(|e| mcap_err(path, "cannot start the MCAP file", &e))?;
@@ -524,19 +564,18 @@ impl NomogramWriter {
     /// [`Error::Results`] for a record with a non-finite number (naming the field) or a failed
     /// write.
     pub fn write(&mut self, record: &NomogramRecord) -> Result<WrittenMessage> {
-        let bad = |reason: String| Error::Results {
+        let encoded = record.encode().map_err(|reason| Error::Results {
             path: self.path.clone(),
-            reason: format!(
-                "motor {} ({}): {reason}",
-                record.motor.designation, record.motor.manufacturer
-            ),
-        };
-        if let Some(field) = non_finite_field(record) {
-            return Err(bad(format!(
-                "non-finite number at {field}; the results file holds finite numbers only"
-            )));
-        }
-        let data = serde_json::to_vec(record).map_err(|e| bad(format!("cannot encode: {e}")))?;
+            reason,
+        })?;
+        self.write_encoded(&encoded)
+    }
+
+    /// Appends one record encoded beforehand ([`NomogramRecord::encode`]).
+    ///
+    /// # Errors
+    /// [`Error::Results`] for a failed write.
+    pub fn write_encoded(&mut self, record: &EncodedRecord) -> Result<WrittenMessage> {
         let index = self.messages;
         let log_time_ns = u64::from(index) * 1_000_000_000;
         let header = mcap::records::MessageHeader {
@@ -546,8 +585,11 @@ impl NomogramWriter {
             publish_time: log_time_ns,
         };
         self.writer
-            .write_to_known_channel(&header, &data)
-            .map_err(|e| bad(format!("cannot write: {e}")))?;
+            .write_to_known_channel(&header, &record.data)
+            .map_err(|e| Error::Results {
+                path: self.path.clone(),
+                reason: format!("cannot write message {index}: {e}"),
+            })?;
         self.messages += 1;
         Ok(WrittenMessage { index, log_time_ns })
     }
