@@ -2,7 +2,11 @@
 //! CLI's library entry (`rocketgram_cli::run` of `rocketgram nomograms --manufacturer AeroTech`:
 //! catalogue load, every nomogram at the default grid and lines, `atmosphere` model, the
 //! results file in a temporary folder), on all cores and with `--threads 1`. After the group it
-//! prints the peak memory of the process and the parallel efficiency `t1 / (n tn)`.
+//! prints the peak memory of the process and the parallel efficiency `t1 / (n tn)`, twice: from
+//! the medians of the two settings, and from [`PAIRS`] runs that alternate the two settings.
+//! The machine's speed drifts by tens of per cent within minutes, and the two settings are
+//! measured minutes apart, so the medians carry that drift into their ratio; the two runs of a
+//! pair see nearly the same machine.
 //!
 //! Run: `cargo bench -p rocketgram-benches --bench catalogue` (11 runs per setting:
 //! one warm-up, ten samples).
@@ -24,6 +28,9 @@ const QUICK_MOTORS: [&str; 3] = [rb::SHORT, rb::MEDIUM, rb::LONG];
 
 /// Criterion's minimum number of samples.
 const SAMPLES: usize = 10;
+
+/// Alternating pairs (one thread, then all cores) for the paired efficiency; one in quick mode.
+const PAIRS: usize = 5;
 
 /// The command line of one run.
 fn args(catalog: &Path, out: &Path, threads: Option<usize>) -> Vec<String> {
@@ -109,6 +116,17 @@ fn main() {
     }
     group.finish();
     let (t_n, t_1) = (medians[0], medians[1]);
+    let pairs = if rb::quick() { 1 } else { PAIRS };
+    let mut paired: Vec<f64> = (0..pairs)
+        .map(|_| {
+            let run =
+                |threads| rb::or_exit("catalogue", run_once(&args(&catalog, &out, threads))).0;
+            let t1 = run(Some(1)).as_secs_f64();
+            let tn = run(None).as_secs_f64();
+            rb::parallel_efficiency(t1, tn, n)
+        })
+        .collect();
+    paired.sort_by(f64::total_cmp);
     let rss = rb::peak_rss_bytes().map_or_else(
         || "unknown (no /proc/self/status)".to_owned(),
         |b| format!("{:.0} MB", b as f64 / 1e6),
@@ -123,6 +141,13 @@ fn main() {
             "folder"
         },
         100.0 * rb::parallel_efficiency(t_1, t_n, n)
+    );
+    println!(
+        "catalogue: paired efficiency over {pairs} alternating runs: median {:.1} % (from {:.1} \
+         to {:.1} %)",
+        100.0 * paired[paired.len() / 2],
+        100.0 * paired[0],
+        100.0 * paired[paired.len() - 1]
     );
     c.final_summary();
 }
