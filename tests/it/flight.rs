@@ -740,8 +740,10 @@ fn curve_and_atmosphere_match_the_reference_on_catalogue_motors_a_to_o() {
 
 /// Light, fast rockets on classes J–O (thrust-to-weight 20 and 40, one motor diameter,
 /// `c_w = 0.3`, sea level and 1400 m): Mach 2–4.5, apexes up to 31 km, across the layer
-/// boundaries at 11 and 20 km. Outside the 1e-7 reference set; measured worst 6.2e-6 (equal
-/// coast steps gave 2.4e-5, which this bound rejects).
+/// boundaries at 11 and 20 km. Outside the 1e-7 reference set; measured worst 5.7e-6 (the
+/// `O5280X` file of the AeroTech O5500, Mach 4.3 at burnout; 3.3e-7 with 112 coast steps),
+/// 6.2e-6 before coast steps were split at the layer boundaries (equal coast steps gave
+/// 2.4e-5, which this bound rejects).
 #[test]
 fn light_fast_rockets_stay_within_1e_5_of_the_reference() {
     let mut cases = Vec::new();
@@ -903,15 +905,18 @@ fn apex_bits(r: &Result<Apex, Error>) -> Result<[u64; 9], Error> {
     })
 }
 
-/// The lockstep lanes of `apex_lanes` against one `apex` call per `(m, K)`, over a grid of a
-/// real motor (J350W) and the sinking spike motor, in every model (and with a drag shape,
-/// which falls back): masses from the motor's own up to past the peak-thrust liftoff limit
-/// (no liftoff, sinking back), `K` from 1e-5 to 50 kg/m (the top ones too stiff). Each lane's
-/// result must be bit-identical, errors included, and each kind of outcome must occur.
+/// The lockstep lanes of `apex_lanes` against one `apex` call per `(m, K)`, over a grid of two
+/// real motors (J350W; N1975, whose light rockets coast across the layer boundaries at 11 and
+/// 20 km, where coast steps are split) and the sinking spike motor, in every model (and with a
+/// drag shape, which falls back): masses from the motor's own up to past the peak-thrust
+/// liftoff limit (no liftoff, sinking back), `K` from 1e-5 to 50 kg/m (the top ones too stiff).
+/// Each lane's result must be bit-identical, errors included, and each kind of outcome must
+/// occur.
 #[test]
 fn lockstep_lanes_are_bit_identical_to_single_apex_calls() {
     let cat = rocketgram_io::catalog::Catalog::open(&crate::shared_catalog()).unwrap();
     let j350 = cat.find("J350W").unwrap().to_motor();
+    let n1975 = cat.find("N1975W").unwrap().to_motor();
     let sink = motor(
         &[
             (0.0, 0.0),
@@ -935,8 +940,8 @@ fn lockstep_lanes_are_bit_identical_to_single_apex_calls() {
     let mut shaped = FlightConfig::new(Model::Atmosphere);
     shaped.drag_shape = Some(shape);
     configs.push(shaped);
-    let (mut apexes, mut grounded, mut sinking, mut stiff) = (0, 0, 0, 0);
-    for motor in [&j350, &sink] {
+    let (mut apexes, mut grounded, mut sinking, mut stiff, mut above_20_km) = (0, 0, 0, 0, 0);
+    for motor in [&j350, &n1975, &sink] {
         let site = LaunchSite {
             altitude_m: 1400.0,
             temperature_offset_k: 5.0,
@@ -965,7 +970,12 @@ fn lockstep_lanes_are_bit_identical_to_single_apex_calls() {
                             assert_eq!(apex_bits(&odd[l]), apex_bits(&want));
                         }
                         match want {
-                            Ok(a) if a.status == FlightStatus::Apex => apexes += 1,
+                            Ok(a) if a.status == FlightStatus::Apex => {
+                                apexes += 1;
+                                if a.h_s + site.altitude_m > 21e3 {
+                                    above_20_km += 1;
+                                }
+                            }
                             Ok(a) if a.status == FlightStatus::NoLiftoff => grounded += 1,
                             Ok(_) => sinking += 1,
                             Err(Error::TooStiff { .. }) => stiff += 1,
@@ -977,7 +987,8 @@ fn lockstep_lanes_are_bit_identical_to_single_apex_calls() {
         }
     }
     assert!(
-        apexes > 0 && grounded > 0 && sinking > 0 && stiff > 0,
-        "apex {apexes}, no liftoff {grounded}, sinking {sinking}, too stiff {stiff}"
+        apexes > 0 && grounded > 0 && sinking > 0 && stiff > 0 && above_20_km > 0,
+        "apex {apexes}, no liftoff {grounded}, sinking {sinking}, too stiff {stiff}, \
+         above 20 km {above_20_km}"
     );
 }

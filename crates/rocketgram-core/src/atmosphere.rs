@@ -50,6 +50,20 @@ pub(crate) const TROPOPAUSE_GEOPOTENTIAL_M: f64 = LAYER_BASE_M[1];
 /// Signed lapse rates `dT/dH` of the seven layers, K/m.
 const LAPSE_K_PER_M: [f64; 7] = [-0.0065, 0.0, 0.001, 0.0028, 0.0, -0.0028, -0.002];
 
+/// Geometric heights of the layer boundaries (the six layer tops below 84 852 m geopotential,
+/// and that top itself, above which the isothermal extension starts), m: the density's slope
+/// jumps there.
+pub(crate) fn layer_boundaries_geometric_m() -> [f64; 7] {
+    std::array::from_fn(|i| {
+        geometric_height_m(
+            LAYER_BASE_M
+                .get(i + 1)
+                .copied()
+                .unwrap_or(TOP_GEOPOTENTIAL_M),
+        )
+    })
+}
+
 /// Geopotential height `H = r0 z / (r0 + z)` of a geometric height `z`, m.
 #[must_use]
 pub fn geopotential_height_m(geometric_m: f64) -> f64 {

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::atmosphere::{
     DensityTable, EARTH_RADIUS_US76_M, StandardAtmosphere, TROPOPAUSE_GEOPOTENTIAL_M,
-    geometric_height_m, speed_of_sound,
+    geometric_height_m, layer_boundaries_geometric_m, speed_of_sound,
 };
 use crate::closed_form;
 use crate::error::{Error, Result};
@@ -455,6 +455,9 @@ pub struct FlightModel {
     /// Height above the site of the tropopause (11 km geopotential), m: below it the speed of
     /// sound falls with height, so a faster and higher node has the larger Mach number.
     tropopause_h_m: f64,
+    /// Heights above the site of the layer boundaries, where the density's slope jumps (see
+    /// [`FlightModel::coast_step`]), m, ascending.
+    layer_boundaries_h_m: [f64; 7],
     atmosphere: StandardAtmosphere,
     /// Shared between models of the same temperature offset ([`DensityTable::shared`]).
     table: Arc<DensityTable>,
@@ -572,16 +575,8 @@ impl<const ATM: bool> Env<'_, ATM> {
         mid: (f64, f64),
         end: (f64, f64),
     ) -> (f64, f64) {
-        let hd = 0.5 * dt;
-        let (k1, k2, k3, k4, v2, v3, v4);
         if self.shape.is_some() {
-            k1 = self.accel(h, v, start.0, start.1);
-            v2 = v + hd * k1;
-            k2 = self.accel(h + hd * v, v2, mid.0, mid.1);
-            v3 = v + hd * k2;
-            k3 = self.accel(h + hd * v2, v3, mid.0, mid.1);
-            v4 = v + dt * k3;
-            k4 = self.accel(h + dt * v3, v4, end.0, end.1);
+            self.step_exact((h, v), dt, start, mid, end)
         } else if self.linearised_air() {
             let (mut h, mut v) = ([h], [v]);
             let envs = std::array::from_ref(self);
@@ -591,10 +586,31 @@ impl<const ATM: bool> Env<'_, ATM> {
                 (&[dt], &[dt_next]),
                 [start, mid, end],
             );
-            return (h[0], v[0]);
+            (h[0], v[0])
         } else {
-            return self.step_constant_air((h, v), dt, start, mid, end);
+            self.step_constant_air((h, v), dt, start, mid, end)
         }
+    }
+
+    /// Classic RK4 with the air evaluated exactly at every stage: with a drag shape, and for
+    /// the two parts of a coast step split at a layer boundary ([`FlightModel::coast_step`]).
+    #[inline(always)]
+    fn step_exact(
+        &self,
+        (h, v): (f64, f64),
+        dt: f64,
+        start: (f64, f64),
+        mid: (f64, f64),
+        end: (f64, f64),
+    ) -> (f64, f64) {
+        let hd = 0.5 * dt;
+        let k1 = self.accel(h, v, start.0, start.1);
+        let v2 = v + hd * k1;
+        let k2 = self.accel(h + hd * v, v2, mid.0, mid.1);
+        let v3 = v + hd * k2;
+        let k3 = self.accel(h + hd * v2, v3, mid.0, mid.1);
+        let v4 = v + dt * k3;
+        let k4 = self.accel(h + dt * v3, v4, end.0, end.1);
         (
             h + dt / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4),
             v + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4),
@@ -760,10 +776,15 @@ impl<const N: usize> LaneAir<N> {
 
     /// Lane `l` copied from `other` (to park a lane whose flight has ended).
     fn set_lane(&mut self, l: usize, other: &Self) {
-        self.start[l] = other.start[l];
+        self.set_lane_from(l, other, l);
+    }
+
+    /// Lane `l` copied from lane `from` of `other`.
+    fn set_lane_from<const M: usize>(&mut self, l: usize, other: &LaneAir<M>, from: usize) {
+        self.start[l] = other.start[from];
         for q in 0..5 {
-            self.mid[q][l] = other.mid[q][l];
-            self.end[q][l] = other.end[q][l];
+            self.mid[q][l] = other.mid[q][from];
+            self.end[q][l] = other.end[q][from];
         }
     }
 
@@ -1075,6 +1096,7 @@ impl FlightModel {
             site_speed_of_sound_m_s: site_state.speed_of_sound_m_s,
             min_speed_of_sound_m_s,
             tropopause_h_m: geometric_height_m(TROPOPAUSE_GEOPOTENTIAL_M) - site.altitude_m,
+            layer_boundaries_h_m: layer_boundaries_geometric_m().map(|z| z - site.altitude_m),
             atmosphere,
             table,
             table_site_density_kg_m3,
@@ -1616,9 +1638,25 @@ impl FlightModel {
         let coast = (0.0, inv_m);
         let (mut h, mut v) = (h_b, v_b);
         let mut air = LaneAir::new(std::array::from_ref(env), &[h], &[v], &[mesh.dt(0)]);
+        let mut layer = [self.layer_of(h)];
         for k in 0..n {
             let dts = (mesh.dt(k), mesh.dt(k + 1));
-            (h, v) = env.step((h, v), dts, &mut air, coast, coast, coast);
+            if env.linearised_air() {
+                let (mut hs, mut vs) = ([h], [v]);
+                let envs = std::array::from_ref(env);
+                let lanes = (&mut hs, &mut vs);
+                self.coast_step(
+                    envs,
+                    &mut air,
+                    lanes,
+                    (&[dts.0], &[dts.1]),
+                    coast,
+                    &mut layer,
+                );
+                (h, v) = (hs[0], vs[0]);
+            } else {
+                (h, v) = env.step((h, v), dts, &mut air, coast, coast, coast);
+            }
             if R::ON {
                 rec.push(Sample {
                     t_s: self.burn_time_s + mesh.elapsed(k + 1),
@@ -1631,6 +1669,83 @@ impl FlightModel {
             }
         }
         self.coast_end(h, v)
+    }
+
+    /// The layer bracket `(below, above)` of height `h`: the nearest boundaries below and
+    /// above it (infinite past the last), see [`Self::coast_step`].
+    fn layer_of(&self, h: f64) -> (f64, f64) {
+        let b = &self.layer_boundaries_h_m;
+        let i = b.partition_point(|&x| x <= h);
+        (
+            i.checked_sub(1).map_or(f64::NEG_INFINITY, |j| b[j]),
+            b.get(i).copied().unwrap_or(f64::INFINITY),
+        )
+    }
+
+    /// One linearised-air coast step of `N` lanes (`N = 1`: a single flight), as
+    /// [`LaneAir::step`], except that a lane whose step would cross a layer boundary of the
+    /// atmosphere takes two exact-air steps instead, split where it reaches the boundary.
+    ///
+    /// The density's slope jumps at a boundary (the lapse rate changes), and an RK4 step across
+    /// the jump loses its order, by an amount that depends on where in the step the jump falls:
+    /// a light rocket on the Cesaroni N1975 (Mach 3, apex 18.8 km) missed the reference by
+    /// 4.7e-6, 2.3e-6, 6.2e-6, 5.1e-7, 4.5e-7, 8.1e-8 and 1.5e-7 with 28, 40, 56, 80, 112, 160
+    /// and 224 coast steps. Split, it converges at fourth order: 1.5e-5, 3.4e-6, 8.5e-7,
+    /// 2.0e-7, 6.2e-8, 2.6e-8, 1.7e-8. The split time comes from the quadratic
+    /// `h + v t + a t^2 / 2`, and the jump then falls within the quadratic's miss of a node,
+    /// where its effect is third order in the miss. The lane's air for the next step is looked
+    /// up afresh (exact at the next step's Euler-predicted stage heights). `layer` carries each
+    /// lane's bracket ([`Self::layer_of`]).
+    #[inline(always)]
+    fn coast_step<const ATM: bool, const N: usize>(
+        &self,
+        envs: &[Env<'_, ATM>; N],
+        air: &mut LaneAir<N>,
+        (h, v): (&mut [f64; N], &mut [f64; N]),
+        (dt, dt_next): (&[f64; N], &[f64; N]),
+        coast: (f64, f64),
+        layer: &mut [(f64, f64); N],
+    ) {
+        let mut split = [None; N];
+        let mut lockstep_dt = *dt;
+        if ATM {
+            for l in 0..N {
+                let (h0, v0, dt) = (h[l], v[l], dt[l]);
+                let a = acceleration(air.start[l], coast, v0);
+                let end = h0 + dt * v0 + (0.5 * dt * dt) * a;
+                let (below, above) = layer[l];
+                if end < above && end >= below {
+                    continue;
+                }
+                // Where the quadratic reaches the boundary, rising or falling.
+                let b = if end >= above { above } else { below };
+                let t = first_upward_root(0.5 * a, v0, h0 - b, dt)
+                    .or_else(|| first_upward_root(-0.5 * a, -v0, b - h0, dt));
+                if let Some(t) = t.filter(|&t| t > 0.0 && t < dt) {
+                    split[l] = Some(t);
+                    // The lane rests during the lockstep step.
+                    lockstep_dt[l] = 0.0;
+                } else {
+                    // Not reached in this step, or already passed by a hair in the last one.
+                    layer[l] = self.layer_of(h0);
+                }
+            }
+        }
+        air.step(envs, (h, v), (&lockstep_dt, dt_next), [coast; 3]);
+        if !ATM {
+            return;
+        }
+        for l in 0..N {
+            if let Some(t) = split[l] {
+                let env = &envs[l];
+                let hv = env.step_exact((h[l], v[l]), t, coast, coast, coast);
+                (h[l], v[l]) = env.step_exact(hv, dt[l] - t, coast, coast, coast);
+                let envs = std::array::from_ref(env);
+                let fresh = LaneAir::new(envs, &[h[l]], &[v[l]], &[dt_next[l]]);
+                air.set_lane_from(l, &fresh, 0);
+                layer[l] = self.layer_of(h[l]);
+            }
+        }
     }
 
     /// The end of a coast integration, or the error if it diverged.
@@ -1961,10 +2076,18 @@ impl FlightModel {
         let mut h: [f64; N] = std::array::from_fn(|l| if active[l] { hb[l] } else { 0.0 });
         let mut v: [f64; N] = std::array::from_fn(|l| if active[l] { vb[l] } else { 0.0 });
         let mut air = LaneAir::new(envs, &h, &v, &std::array::from_fn(|l| mesh[l].dt(0)));
+        let mut layer = h.map(|h| self.layer_of(h));
         for k in 0..n {
             let dt = std::array::from_fn(|l| mesh[l].dt(k));
             let dt_next = std::array::from_fn(|l| mesh[l].dt(k + 1));
-            air.step(envs, (&mut h, &mut v), (&dt, &dt_next), [coast; 3]);
+            self.coast_step(
+                envs,
+                &mut air,
+                (&mut h, &mut v),
+                (&dt, &dt_next),
+                coast,
+                &mut layer,
+            );
         }
         std::array::from_fn(|l| self.coast_end(h[l], v[l]))
     }
