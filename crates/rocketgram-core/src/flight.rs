@@ -1683,8 +1683,9 @@ impl FlightModel {
     }
 
     /// One linearised-air coast step of `N` lanes (`N = 1`: a single flight), as
-    /// [`LaneAir::step`], except that a lane whose step would cross a layer boundary of the
-    /// atmosphere takes two exact-air steps instead, split where it reaches the boundary.
+    /// [`LaneAir::step`], except that a lane whose step crossed a layer boundary of the
+    /// atmosphere takes it again as two exact-air steps, split where it reaches the boundary
+    /// (the check after the step costs two comparisons; the redo is rare).
     ///
     /// The density's slope jumps at a boundary (the lapse rate changes), and an RK4 step across
     /// the jump loses its order, by an amount that depends on where in the step the jump falls:
@@ -1706,45 +1707,32 @@ impl FlightModel {
         coast: (f64, f64),
         layer: &mut [(f64, f64); N],
     ) {
-        let mut split = [None; N];
-        let mut lockstep_dt = *dt;
-        if ATM {
-            for l in 0..N {
-                let (h0, v0, dt) = (h[l], v[l], dt[l]);
-                let a = acceleration(air.start[l], coast, v0);
-                let end = h0 + dt * v0 + (0.5 * dt * dt) * a;
-                let (below, above) = layer[l];
-                if end < above && end >= below {
-                    continue;
-                }
-                // Where the quadratic reaches the boundary, rising or falling.
-                let b = if end >= above { above } else { below };
-                let t = first_upward_root(0.5 * a, v0, h0 - b, dt)
-                    .or_else(|| first_upward_root(-0.5 * a, -v0, b - h0, dt));
-                if let Some(t) = t.filter(|&t| t > 0.0 && t < dt) {
-                    split[l] = Some(t);
-                    // The lane rests during the lockstep step.
-                    lockstep_dt[l] = 0.0;
-                } else {
-                    // Not reached in this step, or already passed by a hair in the last one.
-                    layer[l] = self.layer_of(h0);
-                }
-            }
-        }
-        air.step(envs, (h, v), (&lockstep_dt, dt_next), [coast; 3]);
+        let (h0, v0) = (*h, *v);
+        air.step(envs, (h, v), (dt, dt_next), [coast; 3]);
         if !ATM {
             return;
         }
         for l in 0..N {
-            if let Some(t) = split[l] {
-                let env = &envs[l];
-                let hv = env.step_exact((h[l], v[l]), t, coast, coast, coast);
-                (h[l], v[l]) = env.step_exact(hv, dt[l] - t, coast, coast, coast);
+            let (below, above) = layer[l];
+            if h[l] < above && h[l] >= below {
+                continue;
+            }
+            // Crossed in this step (or already passed by a hair in the last one): where the
+            // quadratic reaches the boundary, rising or falling.
+            let env = &envs[l];
+            let (h0, v0, dt) = (h0[l], v0[l], dt[l]);
+            let b = if h[l] >= above { above } else { below };
+            let a = acceleration(env.air(h0, v0), coast, v0);
+            let t = first_upward_root(0.5 * a, v0, h0 - b, dt)
+                .or_else(|| first_upward_root(-0.5 * a, -v0, b - h0, dt));
+            if let Some(t) = t.filter(|&t| t > 0.0 && t < dt) {
+                let hv = env.step_exact((h0, v0), t, coast, coast, coast);
+                (h[l], v[l]) = env.step_exact(hv, dt - t, coast, coast, coast);
                 let envs = std::array::from_ref(env);
                 let fresh = LaneAir::new(envs, &[h[l]], &[v[l]], &[dt_next[l]]);
                 air.set_lane_from(l, &fresh, 0);
-                layer[l] = self.layer_of(h[l]);
             }
+            layer[l] = self.layer_of(h[l]);
         }
     }
 
