@@ -149,13 +149,17 @@ impl Marching<'_> {
         // Most cells are wholly above or below the target: nothing to look at there (this is
         // run for every cell of every line).
         let above = corners.map(|v| v >= self.target);
-        if corners.iter().all(|v| v.is_finite()) && above.iter().all(|&a| a == above[0]) {
+        let finite = corners.map(f64::is_finite);
+        if finite.iter().all(|&f| f) && above.iter().all(|&a| a == above[0]) {
             return;
         }
+        // An edge is crossed where both its corners are defined and on opposite sides (what
+        // [`Self::crossing`] tests, from the corners already read).
+        let ends = [(0, 1), (1, 2), (3, 2), (0, 3)];
         let mut crossed = [edges[0]; 4];
         let mut n = 0;
-        for &e in &edges {
-            if self.crossing(e).is_some() {
+        for (&e, (a, b)) in edges.iter().zip(ends) {
+            if finite[a] && finite[b] && above[a] != above[b] {
                 crossed[n] = e;
                 n += 1;
             }

@@ -192,8 +192,9 @@ impl Default for Steps {
     /// no per-segment count reaches 1e-7 (5 per segment: 4e-5), because some curves have long
     /// segments. Spread by `sqrt(F)`, 70 burn steps give the `atmosphere` worst error of 100
     /// spread by time (`h_S` 3.9e-8 against 3.3e-8; 70 by time gives 9.8e-8, by `F` 7.1e-8;
-    /// `curve` `h_S` went from 2.5e-8 to 3.9e-8): 97 instead of 119 burn steps on average. The coast steps grow from half the mean at burnout
-    /// (see `CoastMesh`): 56 graded steps are as accurate as 80 equal ones (60 equal: 1.2e-7).
+    /// `curve` `h_S` went from 2.5e-8 to 3.9e-8): 97 instead of 119 burn steps on average. The
+    /// coast steps grow from half the mean at burnout (see `CoastMesh`): 56 graded steps are
+    /// as accurate as 80 equal ones (60 equal: 1.2e-7).
     fn default() -> Self {
         Self {
             per_segment: 3,
@@ -563,7 +564,7 @@ impl<const ATM: bool> Env<'_, ATM> {
     /// the rest of the step instead of sitting on the chain of dependent stages that bounds a
     /// single flight (measured when it came: 7.5 to 5.9 µs per `atmosphere` apex together
     /// with the graded coast, and no change against the reference; with today's steps the
-    /// worst errors are those of [`Steps::default`], and 6.2e-6 on light Mach 2–4.5 rockets).
+    /// worst errors are those of [`Steps::default`], and 5.7e-6 on light Mach 2–4.5 rockets).
     /// With a drag shape every stage is exact.
     #[inline(always)]
     fn step(
@@ -2036,8 +2037,8 @@ impl FlightModel {
     }
 
     /// `N` coasts in lockstep over `n` steps each, as structure-of-arrays steps
-    /// ([`LaneAir::step`]); lanes not `active` rest at `(0, 0)` with steps of zero length. Only for
-    /// linearised air: a coast in constant air is exact and never integrated
+    /// ([`LaneAir::step`]); lanes not `active` rest at `(0, 0)` with steps of zero length. Only
+    /// for linearised air: a coast in constant air is exact and never integrated
     /// ([`Self::exact_coast`]), and lanes have no drag shape.
     #[allow(clippy::too_many_arguments)]
     fn coast_lanes<const ATM: bool, const N: usize>(

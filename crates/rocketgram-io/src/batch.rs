@@ -5,11 +5,11 @@
 //! Motors are handed out in catalogue order to as many feeder threads as the pool has threads;
 //! each feeder runs one nomogram at a time on the rayon pool (whose threads also share the work
 //! inside each nomogram) and encodes its record there. The encoded records come back to the
-//! calling thread, which compresses and writes them in the order given. A feeder does not start a motor more than [`window`] places ahead of the last one
-//! written, so at most that many finished nomograms wait in memory, whatever the catalogue size.
-//! A motor whose nomogram fails (or cannot be encoded) gets a failure record in the file
-//! instead. The output does not
-//! depend on the number of threads.
+//! calling thread, which compresses and writes them in the order given. A feeder does not start
+//! a motor more than [`window`] places ahead of the last one written, so at most that many
+//! finished nomograms wait in memory, whatever the catalogue size. A motor whose nomogram fails
+//! (or cannot be encoded) gets a failure record in the file instead. The output does not depend
+//! on the number of threads.
 
 use std::collections::BTreeMap;
 use std::ops::ControlFlow;
