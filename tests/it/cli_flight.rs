@@ -51,7 +51,7 @@ fn json_matches_the_engine_with_units_converted() {
         liftoff_mass_kg: 9.92 * 0.453_592_37,
         drag: Drag::Body {
             diameter_m: 4.75 * 0.0254,
-            c_w: 0.75,
+            cd: 0.75,
         },
     };
     let expected = model.simulate(&rocket, false).unwrap();

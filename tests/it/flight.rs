@@ -409,9 +409,9 @@ fn invalid_inputs_are_typed_errors_naming_the_parameter() {
     );
     assert_eq!(name(fm.apex(1.0, -1e-3).unwrap_err()), "K");
     assert_eq!(name(fm.apex(1.0, f64::INFINITY).unwrap_err()), "K");
-    let body = |d: f64, c_w: f64| Drag::Body { diameter_m: d, c_w };
+    let body = |d: f64, cd: f64| Drag::Body { diameter_m: d, cd };
     assert_eq!(name(fm.k_site(&body(-0.1, 0.5)).unwrap_err()), "diameter");
-    assert_eq!(name(fm.k_site(&body(0.1, f64::NAN)).unwrap_err()), "c_w");
+    assert_eq!(name(fm.k_site(&body(0.1, f64::NAN)).unwrap_err()), "Cd");
     let steps = FlightConfig {
         steps: Steps {
             per_segment: 0,
@@ -444,7 +444,7 @@ fn k_from_body_uses_the_site_density() {
     let area = std::f64::consts::PI * 0.05 * 0.05 / 4.0;
     let drag = Drag::Body {
         diameter_m: 0.05,
-        c_w: 0.6,
+        cd: 0.6,
     };
     let sea = model(&j, &LaunchSite::default(), &FlightConfig::new(Model::Curve));
     assert!(rel(sea.k_site(&drag).unwrap(), 1.225 * area * 0.6) < 1e-5);
@@ -474,7 +474,7 @@ fn simulate_reports_delay_warnings_and_a_consistent_trajectory() {
         liftoff_mass_kg: 3.0,
         drag: Drag::Body {
             diameter_m: 0.075,
-            c_w: 0.6,
+            cd: 0.6,
         },
     };
     let f = fm.simulate(&rocket, true).unwrap();
@@ -865,7 +865,7 @@ fn max_mach_is_the_largest_mach_number_of_the_burn_nodes() {
                     liftoff_mass_kg: mass,
                     drag: Drag::Body {
                         diameter_m: (4.0 * area_cw / std::f64::consts::PI).sqrt(),
-                        c_w: 1.0,
+                        cd: 1.0,
                     },
                 };
                 let f = fm.simulate(&rocket, true).unwrap();

@@ -12,13 +12,18 @@ use crate::error::{Error, Result};
 /// How data values map to plot coordinates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "snake_case")]
 pub enum Scale {
     /// `u = (v - min) / (max - min)`.
     Linear,
     /// `u = ln(v / min) / ln(max / min)`; needs `min > 0`.
     Log,
 }
+
+crate::named_enum!(Scale, "k_scale", [
+    Linear => "linear": "evenly spaced values",
+    Log => "log": "evenly spaced logarithms",
+]);
 
 /// A chart axis with `points` grid points from `min` to `max` (both included).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

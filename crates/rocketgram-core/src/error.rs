@@ -14,6 +14,16 @@ pub enum Error {
         /// Human-readable allowed range, e.g. `finite and > 0 kg`.
         allowed: &'static str,
     },
+    /// A name that is not one of the allowed values of an option (see [`crate::names`]).
+    #[error("{parameter} = \"{}\" is not one of: {}", shorten(given), allowed.join(", "))]
+    UnknownName {
+        /// The option, e.g. `model`.
+        parameter: &'static str,
+        /// The name as given.
+        given: String,
+        /// Every allowed name.
+        allowed: Vec<&'static str>,
+    },
     /// A spline cannot be fitted through the given support points.
     #[error("invalid spline: {reason}")]
     InvalidSpline {
@@ -90,6 +100,18 @@ pub enum Error {
         limit: f64,
     },
 }
+
+/// At most [`SHOWN_CHARS`] characters of a user's text, for messages (a pasted file must not
+/// become the message).
+fn shorten(text: &str) -> std::borrow::Cow<'_, str> {
+    match text.char_indices().nth(SHOWN_CHARS) {
+        None => text.into(),
+        Some((cut, _)) => format!("{}...", &text[..cut]).into(),
+    }
+}
+
+/// Characters of a user's text that a message repeats.
+const SHOWN_CHARS: usize = 60;
 
 /// `Result` with the core's [`Error`].
 pub type Result<T> = std::result::Result<T, Error>;

@@ -27,16 +27,29 @@ use crate::gravity::{Gravity, GravityModel, STANDARD_GRAVITY};
 use crate::motor::{Delays, Motor};
 
 /// The model level (`physics.md` §3).
+///
+/// Serialised by its [`Named`](crate::names::Named) name; the aliases read results files of
+/// schema version 1, which spelled the variants in `CamelCase`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+#[serde(rename_all = "snake_case")]
 pub enum Model {
     /// Fehskens–Malewicki closed form: `F_avg`, `m* = m0 + m_p/2`, constant `rho` and `g`.
+    #[serde(alias = "Fm")]
     Fm,
     /// The real thrust curve and mass law; constant `rho` and `g`.
+    #[serde(alias = "Curve")]
     Curve,
     /// `Curve` plus the standard atmosphere above the site and inverse-square gravity.
+    #[serde(alias = "Atmosphere")]
     Atmosphere,
 }
+
+crate::named_enum!(Model, "model", [
+    Fm => "fm": "Fehskens-Malewicki closed form: average thrust, mean mass, constant density and gravity",
+    Curve => "curve": "the real thrust curve and mass law; constant density and gravity",
+    Atmosphere => "atmosphere": "the thrust curve plus the standard atmosphere and inverse-square gravity",
+]);
 
 impl Model {
     /// The gravity model this level uses by default.
@@ -51,17 +64,32 @@ impl Model {
 
 /// How the rocket's drag is given.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Drag {
     /// The drag parameter at the launch site `K = rho(site) A c_w`, kg/m.
     K(f64),
-    /// Body diameter (m) and drag coefficient `c_w`; `K` follows with the site density.
+    /// Body diameter (m) and drag coefficient `Cd` (the paper's `c_w`); `K` follows with the
+    /// site density ([`drag_parameter_kg_m`]).
     Body {
         /// Reference diameter, m (`A = pi d^2 / 4`).
         diameter_m: f64,
-        /// Drag coefficient.
-        c_w: f64,
+        /// Drag coefficient `Cd` at low Mach number.
+        cd: f64,
     },
 }
+
+/// The drag parameter `K = rho A Cd` of a body of diameter `d` (`A = pi d^2 / 4`), kg/m: the
+/// one place this formula is written (the chart's `K` axis and its diameter × `Cd` helper use
+/// it too).
+#[must_use]
+pub fn drag_parameter_kg_m(density_kg_m3: f64, diameter_m: f64, cd: f64) -> f64 {
+    density_kg_m3 * std::f64::consts::PI * diameter_m * diameter_m / 4.0 * cd
+}
+
+/// Liftoff thrust-to-weight below which a flight is flagged (the usual safety minimum).
+pub const MIN_THRUST_TO_WEIGHT: f64 = 5.0;
+/// Mach number above which a constant `Cd` stops being credible and a flight is flagged.
+pub const MAX_CREDIBLE_MACH: f64 = 0.8;
 
 /// The rocket: what the flyer weighs at the pad and how it drags.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -280,6 +308,7 @@ impl Default for FlightConfig {
 
 /// How the flight ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum FlightStatus {
     /// Lifted off, still climbing at burnout, apex found.
     Apex,
@@ -289,6 +318,12 @@ pub enum FlightStatus {
     /// burnout). `h_s`, `t_s` are then the highest integration node, not a refined apex.
     SinksBeforeBurnout,
 }
+
+crate::named_enum!(FlightStatus, "flight status", [
+    Apex => "apex": "lifted off, still climbing at burnout, apex found",
+    NoLiftoff => "no_liftoff": "thrust never exceeds weight: the rocket stays on the pad",
+    SinksBeforeBurnout => "sinks_before_burnout": "lifted off but stopped climbing before burnout",
+]);
 
 /// The apex of one flight: the numbers a surface grid needs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -334,13 +369,15 @@ impl Apex {
 
 /// Something about a flight that deserves the flyer's attention.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum FlightWarning {
-    /// Liftoff thrust-to-weight below 5, the usual safety minimum.
+    /// Liftoff thrust-to-weight below [`MIN_THRUST_TO_WEIGHT`], the usual safety minimum.
     LowThrustToWeight {
         /// `F_avg / (m g)`.
         ratio: f64,
     },
-    /// Maximum Mach number above 0.8 with a constant `c_w`, which stops being credible there.
+    /// Maximum Mach number above [`MAX_CREDIBLE_MACH`] with a constant `Cd`, which stops being
+    /// credible there.
     HighMachConstantDrag {
         /// The maximum Mach number.
         mach: f64,
@@ -1029,7 +1066,7 @@ impl FlightModel {
             if config.drag_shape.is_some() {
                 return Err(Error::InvalidConfig {
                     parameter: "drag shape",
-                    reason: "the fm closed form needs a constant c_w".to_owned(),
+                    reason: "the fm closed form needs a constant Cd".to_owned(),
                 });
             }
         }
@@ -1142,7 +1179,7 @@ impl FlightModel {
     pub fn k_site(&self, drag: &Drag) -> Result<f64> {
         match *drag {
             Drag::K(k) => check_k(k),
-            Drag::Body { diameter_m, c_w } => {
+            Drag::Body { diameter_m, cd } => {
                 if !(diameter_m.is_finite() && diameter_m >= 0.0) {
                     return Err(Error::OutOfRange {
                         name: "diameter",
@@ -1150,15 +1187,14 @@ impl FlightModel {
                         allowed: "finite and >= 0 m",
                     });
                 }
-                if !(c_w.is_finite() && c_w >= 0.0) {
+                if !(cd.is_finite() && cd >= 0.0) {
                     return Err(Error::OutOfRange {
-                        name: "c_w",
-                        value: c_w,
+                        name: "Cd",
+                        value: cd,
                         allowed: "finite and >= 0",
                     });
                 }
-                let area = std::f64::consts::PI * diameter_m * diameter_m / 4.0;
-                check_k(self.site_density_kg_m3 * area * c_w)
+                check_k(drag_parameter_kg_m(self.site_density_kg_m3, diameter_m, cd))
             }
         }
     }
@@ -1254,12 +1290,12 @@ impl FlightModel {
             None
         };
         let mut warnings = Vec::new();
-        if apex.thrust_to_weight < 5.0 {
+        if apex.thrust_to_weight < MIN_THRUST_TO_WEIGHT {
             warnings.push(FlightWarning::LowThrustToWeight {
                 ratio: apex.thrust_to_weight,
             });
         }
-        if self.drag_shape.is_none() && apex.max_mach > 0.8 {
+        if self.drag_shape.is_none() && apex.max_mach > MAX_CREDIBLE_MACH {
             warnings.push(FlightWarning::HighMachConstantDrag {
                 mach: apex.max_mach,
             });

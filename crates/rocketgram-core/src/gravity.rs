@@ -13,14 +13,25 @@ use crate::error::{Error, Result};
 pub const STANDARD_GRAVITY: f64 = 9.80665;
 
 /// How gravity varies with height.
+///
+/// Serialised by its [`Named`](crate::names::Named) name; the aliases read results files of
+/// schema version 1.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+#[serde(rename_all = "snake_case")]
 pub enum GravityModel {
     /// `g = g0` everywhere (the `fm` and `curve` models).
+    #[serde(alias = "Constant")]
     Constant,
     /// `g = g0 (r0/(r0+z))^2` with `z` above sea level (the `atmosphere` model).
+    #[serde(alias = "InverseSquare")]
     InverseSquare,
 }
+
+crate::named_enum!(GravityModel, "gravity", [
+    Constant => "constant": "g0 everywhere",
+    InverseSquare => "inverse_square": "g0 (r0 / (r0 + h))^2",
+]);
 
 /// Gravity: the model and its sea-level value `g0`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -10,6 +10,7 @@
 //! - [`motor`]: thrust curves ([`ThrustCurve`]), impulse classes ([`ImpulseClass`]), delays
 //!   ([`Delays`]) and the motor itself ([`Motor`]);
 //! - [`axis`]: chart axes (linear or logarithmic) and their grids;
+//! - [`names`]: the one spelling of every named option ([`Named`]);
 //! - [`levels`]: round (1-2-5) target values for level lines;
 //! - [`contour`]: level lines of a surface traced from a grid and refined on the surface;
 //! - [`nomogram`]: surfaces, level lines, delay lines and best-mass curves of one motor;
@@ -31,6 +32,7 @@ pub mod flight;
 pub mod gravity;
 pub mod levels;
 pub mod motor;
+pub mod names;
 pub mod nomogram;
 pub mod spline;
 
@@ -38,7 +40,8 @@ pub use atmosphere::{AtmosphereState, StandardAtmosphere};
 pub use error::{Error, Result};
 pub use flight::{
     Apex, Drag, DragShape, Flight, FlightConfig, FlightModel, FlightStatus, FlightWarning,
-    LaunchSite, Model, Rocket, Sample, Steps, simulate,
+    LaunchSite, Model, Rocket, Sample, Steps, drag_parameter_kg_m, simulate,
 };
 pub use gravity::{Gravity, GravityModel, STANDARD_GRAVITY};
 pub use motor::{Delays, ImpulseClass, MassCurve, Motor, ThrustCurve};
+pub use names::Named;

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::axis::{Axis, Scale};
 use crate::contour::{GridValues, TraceOptions, trace_level};
 use crate::error::{Error, Result};
-use crate::flight::{Apex, FlightModel, FlightStatus};
+use crate::flight::{Apex, FlightModel, FlightStatus, drag_parameter_kg_m};
 use crate::levels::round_levels;
 use crate::motor::Motor;
 
@@ -26,10 +26,7 @@ pub const FLAG_HIGH_MACH: u8 = 2;
 /// Flag bit: the rocket does not lift off (or sinks back before burnout); values are 0.
 pub const FLAG_NO_LIFTOFF: u8 = 4;
 
-/// Liftoff thrust-to-weight below which a grid point is flagged.
-pub const MIN_THRUST_TO_WEIGHT: f64 = 5.0;
-/// Mach number above which a grid point is flagged.
-pub const MAX_CREDIBLE_MACH: f64 = 0.8;
+pub use crate::flight::{MAX_CREDIBLE_MACH, MIN_THRUST_TO_WEIGHT};
 
 /// What to compute for a nomogram.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -94,9 +91,10 @@ pub fn default_ranges(motor: &Motor, model: &FlightModel) -> ((f64, f64), (f64, 
     let by_thrust = motor.curve.average_thrust_n() / (3.0 * model.g0_m_s2());
     let by_impulse = motor.curve.total_impulse_ns() / MIN_USEFUL_DELTA_V_M_S;
     let m_max = by_thrust.min(by_impulse).max(2.0 * m_min);
-    let area = std::f64::consts::PI * motor.diameter_m * motor.diameter_m / 4.0;
     let rho = model.site_density_kg_m3();
-    ((m_min, m_max), (rho * area * 0.3, rho * 16.0 * area * 1.0))
+    let k = |diameter_m: f64, cd: f64| drag_parameter_kg_m(rho, diameter_m, cd);
+    let d = motor.diameter_m;
+    ((m_min, m_max), (k(d, 0.3), k(4.0 * d, 1.0)))
 }
 
 /// The apogee and apex-time surfaces on a grid.
@@ -190,6 +188,12 @@ pub enum Quantity {
     /// `t_S - t_B`, s: the ideal ejection delay.
     CoastTime,
 }
+
+crate::named_enum!(Quantity, "quantity", [
+    Apogee => "apogee": "apogee height h_S, m",
+    ApexTime => "apex_time": "time to apogee t_S from ignition, s",
+    CoastTime => "coast_time": "coast time t_S - t_B (the ideal ejection delay), s",
+]);
 
 impl Quantity {
     fn of(self, apex: &Apex) -> f64 {

@@ -45,8 +45,12 @@ use crate::error::{Error, Result};
 use crate::metadata::DataSource;
 use crate::motor_file::FileFormat;
 
-/// Version of the record layout; readers reject other versions.
-pub const SCHEMA_VERSION: u32 = 1;
+/// Version of the record layout this rocketgram writes. Version 2 spells every enum by its
+/// [`Named`](rocketgram_core::Named) snake_case name (version 1: `"Atmosphere"`,
+/// `"InverseSquare"`); nothing else changed, so both are read ([`READS_VERSIONS`]).
+pub const SCHEMA_VERSION: u32 = 2;
+/// Versions of the record layout readers accept; others are refused with a message naming them.
+pub const READS_VERSIONS: [u32; 2] = [1, 2];
 /// Topic of the nomogram messages.
 pub const NOMOGRAM_TOPIC: &str = "/nomogram";
 /// Name of the schema record of the nomogram channel.
@@ -913,10 +917,10 @@ impl Records<'_> {
             )));
         }
         match serde_json::from_slice::<FailureRecord>(data) {
-            Ok(f) if f.schema_version == SCHEMA_VERSION => Ok(f),
+            Ok(f) if READS_VERSIONS.contains(&f.schema_version) => Ok(f),
             Ok(f) => Err(self.error(format!(
                 "failure message {index} (motor {}): schema version {}, this rocketgram reads \
-                 version {SCHEMA_VERSION}",
+                 versions {READS_VERSIONS:?}",
                 f.designation, f.schema_version
             ))),
             Err(e) => Err(self.error(format!("failure message {index}: malformed record: {e}"))),
@@ -925,10 +929,10 @@ impl Records<'_> {
 
     fn decode(&self, index: usize, data: &[u8]) -> Result<NomogramRecord> {
         match serde_json::from_slice::<NomogramRecord>(data) {
-            Ok(r) if r.schema_version == SCHEMA_VERSION => Ok(r),
+            Ok(r) if READS_VERSIONS.contains(&r.schema_version) => Ok(r),
             Ok(r) => Err(self.error(format!(
-                "message {index} (motor {}): schema version {}, this rocketgram reads version \
-                 {SCHEMA_VERSION}",
+                "message {index} (motor {}): schema version {}, this rocketgram reads versions \
+                 {READS_VERSIONS:?}",
                 r.motor.designation, r.schema_version
             ))),
             Err(e) => {
@@ -939,9 +943,9 @@ impl Records<'_> {
                     .and_then(|m| m.designation.clone())
                     .map_or_else(String::new, |d| format!(" (motor {d})"));
                 match probe.and_then(|p| p.schema_version) {
-                    Some(v) if v != SCHEMA_VERSION => Err(self.error(format!(
+                    Some(v) if !READS_VERSIONS.contains(&v) => Err(self.error(format!(
                         "message {index}{motor}: schema version {v}, this rocketgram reads \
-                         version {SCHEMA_VERSION}"
+                         versions {READS_VERSIONS:?}"
                     ))),
                     _ => Err(self.error(format!("message {index}{motor}: malformed record: {e}"))),
                 }

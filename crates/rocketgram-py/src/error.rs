@@ -231,6 +231,7 @@ fn core_parts(e: &rocketgram_core::Error) -> (Class, Option<&'static str>) {
     use rocketgram_core::Error as E;
     match e {
         E::OutOfRange { name, .. } => (Class::InvalidValue, Some(*name)),
+        E::UnknownName { parameter, .. } => (Class::InvalidValue, Some(*parameter)),
         E::LiftoffMassBelowMotor { .. } => (Class::InvalidValue, Some("mass")),
         E::InvalidConfig { parameter, .. } => (Class::InvalidValue, Some(*parameter)),
         E::InvalidDragTable { .. } => (Class::InvalidValue, Some("drag table")),

@@ -145,7 +145,7 @@ fn drag_of(
 ) -> Result<Drag, PyRocketgramError> {
     match (k, diameter, cd) {
         (Some(k), None, None) => Ok(Drag::K(k)),
-        (None, Some(diameter_m), Some(c_w)) => Ok(Drag::Body { diameter_m, c_w }),
+        (None, Some(diameter_m), Some(cd)) => Ok(Drag::Body { diameter_m, cd }),
         (Some(_), _, _) => Err(invalid(
             "k",
             "give the drag either as k, or as diameter with cd, not both",

@@ -112,7 +112,7 @@ pub fn run(
     let model = config.model;
     let drag = match (args.k, args.diameter, args.cd) {
         (Some(k), _, _) => Drag::K(k),
-        (None, Some(diameter_m), Some(c_w)) => Drag::Body { diameter_m, c_w },
+        (None, Some(diameter_m), Some(cd)) => Drag::Body { diameter_m, cd },
         _ => anyhow::bail!("give the drag as --k, or as --diameter with --cd"),
     };
     let rocket = Rocket {
@@ -151,7 +151,7 @@ impl FlightArgs {
     fn drag_text(&self) -> String {
         match (self.k, self.diameter, self.cd) {
             (Some(_), _, _) => "K given".to_owned(),
-            (None, Some(d), Some(cd)) => format!("{:.1} mm body, c_w {cd}", d * 1e3),
+            (None, Some(d), Some(cd)) => format!("{:.1} mm body, Cd {cd}", d * 1e3),
             _ => String::new(),
         }
     }
@@ -251,7 +251,7 @@ fn print_text(
             )?,
             FlightWarning::HighMachConstantDrag { mach } => writeln!(
                 out,
-                "warning: maximum Mach {mach:.2} is above 0.8, where a constant c_w is not credible"
+                "warning: maximum Mach {mach:.2} is above 0.8, where a constant Cd is not credible"
             )?,
         }
     }
