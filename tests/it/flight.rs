@@ -495,10 +495,10 @@ fn simulate_reports_delay_warnings_and_a_consistent_trajectory() {
     assert!(a.max_mach < 0.8 && a.max_mach > 0.3, "{}", a.max_mach);
     assert!(f.warnings.is_empty(), "{:?}", f.warnings);
     let tr = &f.trajectory;
-    assert_eq!((tr[0].t_s, tr[0].h_m, tr[0].mass_kg), (0.0, 0.0, 3.0));
-    assert!(tr.windows(2).all(|w| w[1].t_s > w[0].t_s));
+    assert_eq!((tr[0].time_s, tr[0].h_m, tr[0].mass_kg), (0.0, 0.0, 3.0));
+    assert!(tr.windows(2).all(|w| w[1].time_s > w[0].time_s));
     let last = tr[tr.len() - 1];
-    assert!((last.t_s - a.t_s).abs() < 1e-12 && rel(last.h_m, a.h_s) < 1e-12);
+    assert!((last.time_s - a.t_s).abs() < 1e-12 && rel(last.h_m, a.h_s) < 1e-12);
     assert!(last.v_m_s.abs() < 1e-8 && rel(last.mass_kg, 3.0 - j.propellant_mass_kg) < 1e-14);
     assert!(
         rel(
@@ -870,7 +870,7 @@ fn max_mach_is_the_largest_mach_number_of_the_burn_nodes() {
                 };
                 let f = fm.simulate(&rocket, true).unwrap();
                 assert_eq!(f.apex.status, FlightStatus::Apex);
-                let burn = f.trajectory.iter().filter(|s| s.t_s <= f.apex.t_b);
+                let burn = f.trajectory.iter().filter(|s| s.time_s <= f.apex.t_b);
                 let exact = burn.clone().map(|s| s.mach).fold(0.0, f64::max);
                 let top = burn.map(|s| s.h_m).fold(0.0, f64::max);
                 crossed |= altitude_m + top > 11_100.0;

@@ -31,7 +31,7 @@ impl PyTrajectory {
     /// Time from ignition, s.
     #[getter]
     fn t_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.column(py, |s| s.t_s)
+        self.column(py, |s| s.time_s)
     }
     /// Height above the site, m.
     #[getter]

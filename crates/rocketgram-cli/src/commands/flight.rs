@@ -266,7 +266,7 @@ fn print_text(
             writeln!(
                 out,
                 "{:9.4} {:10.2} {:9.2} {:9.2} {:8.4} {:6.3}",
-                s.t_s, s.h_m, s.v_m_s, s.a_m_s2, s.mass_kg, s.mach
+                s.time_s, s.h_m, s.v_m_s, s.a_m_s2, s.mass_kg, s.mach
             )?;
         }
     }

@@ -1,0 +1,214 @@
+//! Where the RK4 steps fall: the thrust curve's segments with their burn steps, and the graded
+//! coast mesh. The step counts are fixed per phase ([`super::Steps`]), so `h_S` and `t_S` are
+//! smooth functions of `(m, K)` (`physics.md` §4).
+
+use super::air::StageMass;
+use super::rk4::Stages;
+
+/// One linear segment of the thrust curve, with its hoisted constants.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Segment {
+    /// Start time, s.
+    pub(super) t0: f64,
+    /// Duration, s (> 0; vertical steps are dropped).
+    pub(super) dt: f64,
+    /// Thrust at the start, N.
+    pub(super) f0: f64,
+    /// `dF/dt`, N/s.
+    pub(super) slope: f64,
+    /// Impulse delivered before the segment, N s.
+    pub(super) i0: f64,
+    /// RK4 steps on the segment.
+    pub(super) steps: u32,
+}
+
+impl Segment {
+    /// Thrust and delivered impulse at `tau` into the segment.
+    #[inline(always)]
+    pub(super) fn thrust_impulse(&self, tau: f64) -> (f64, f64) {
+        (
+            self.f0 + self.slope * tau,
+            self.i0 + tau * (self.f0 + 0.5 * self.slope * tau),
+        )
+    }
+
+    /// The stage mass at `tau` into the segment of a rocket of liftoff mass `m` whose motor
+    /// burns `mass_per_impulse` kg of propellant per N s (`m(t) = m - m_p I(t) / I_tot`).
+    #[inline(always)]
+    pub(super) fn stage_mass(&self, m: f64, mass_per_impulse: f64, tau: f64) -> StageMass {
+        let (f, i) = self.thrust_impulse(tau);
+        let inv_mass = 1.0 / (m - mass_per_impulse * i);
+        StageMass {
+            thrust_per_mass: f * inv_mass,
+            inv_mass,
+        }
+    }
+}
+
+/// Share of the mean step the first coast step takes; the steps then grow linearly to
+/// `2 - COAST_GRADE` times the mean at the apex. Chosen for the smallest worst error of the
+/// reference sets at the default 56 coast steps (`benches/README.md` has the comparison).
+const COAST_GRADE: f64 = 0.5;
+
+/// The RK4 steps of a coast of duration `span` in `n` steps, short where the rocket is fast:
+/// the drag, and with it the RK4 error per step, is largest right after burnout, while near
+/// the apex the speed is small and the motion nearly free fall. Step `k` is
+/// `first + growth k` long; the steps add up to `span` and grow at most 3-fold.
+#[derive(Clone, Copy)]
+pub(super) struct CoastMesh {
+    first: f64,
+    growth: f64,
+}
+
+impl CoastMesh {
+    pub(super) fn new(span: f64, n: u32) -> Self {
+        let mean = span / f64::from(n);
+        let growth = 2.0 * (1.0 - COAST_GRADE) * mean / f64::from(n);
+        Self {
+            first: COAST_GRADE * mean + 0.5 * growth,
+            growth,
+        }
+    }
+
+    /// A mesh of steps of zero length (a lane that rests).
+    pub(super) const RESTING: Self = Self {
+        first: 0.0,
+        growth: 0.0,
+    };
+
+    /// Length of step `k` (0-based).
+    #[inline(always)]
+    pub(super) fn dt(&self, k: u32) -> f64 {
+        self.first + self.growth * f64::from(k)
+    }
+
+    /// Time from the start to the end of the first `k` steps.
+    pub(super) fn elapsed(&self, k: u32) -> f64 {
+        let k = f64::from(k);
+        k * self.first + 0.5 * self.growth * k * (k - 1.0)
+    }
+}
+
+/// One step of the burn ([`BurnSteps`]).
+pub(super) struct BurnStep {
+    /// Start and end of the step, s from ignition.
+    pub(super) t_begin: f64,
+    pub(super) t_end: f64,
+    /// Length of this step and of the one after it, s.
+    pub(super) dt: f64,
+    pub(super) dt_next: f64,
+    /// The stage masses at the start, middle and end of the step.
+    pub(super) stages: Stages,
+}
+
+/// The steps of a burn from liftoff: `steps` equal steps on each segment (on the first, over
+/// the part after liftoff), the last ending exactly at the segment's end, so every breakpoint
+/// of the curve is a step boundary. Iterates step `k` of `n` on segment `j`.
+pub(super) struct BurnSteps<'a> {
+    segments: &'a [Segment],
+    /// Liftoff mass, kg.
+    m: f64,
+    mass_per_impulse: f64,
+    j: usize,
+    k: u32,
+    n: u32,
+    /// Where the steps of segment `j` start (s into it), their length, and the first step's
+    /// length after the segment.
+    start: f64,
+    dt: f64,
+    dt_after: f64,
+    /// The stage mass at the start of step `k`.
+    at_start: StageMass,
+}
+
+impl<'a> BurnSteps<'a> {
+    /// The steps from liftoff on segment `j0`, `tau0` into it, for liftoff mass `m`.
+    pub(super) fn new(
+        segments: &'a [Segment],
+        m: f64,
+        mass_per_impulse: f64,
+        j0: usize,
+        tau0: f64,
+    ) -> Self {
+        let mut steps = Self {
+            segments,
+            m,
+            mass_per_impulse,
+            j: j0,
+            k: 0,
+            n: 0,
+            start: tau0,
+            dt: 0.0,
+            dt_after: 0.0,
+            at_start: StageMass::coast(1.0),
+        };
+        steps.enter(j0, tau0);
+        steps
+    }
+
+    /// The step length after segment `j` (whose steps are `dt` long): that of segment `j + 1`,
+    /// or `dt` after the last one (the coast then starts afresh).
+    #[inline(always)]
+    fn first_step_after(&self, j: usize, dt: f64) -> f64 {
+        self.segments
+            .get(j + 1)
+            .map_or(dt, |s| s.dt / f64::from(s.steps))
+    }
+
+    /// Starts segment `j` at `start` into it (no steps if it has no length left).
+    #[inline(always)]
+    fn enter(&mut self, j: usize, start: f64) {
+        self.j = j;
+        self.k = 0;
+        self.n = 0;
+        let Some(s) = self.segments.get(j) else {
+            return;
+        };
+        let dt = (s.dt - start) / f64::from(s.steps);
+        if dt.is_nan() || dt <= 0.0 {
+            return;
+        }
+        self.n = s.steps;
+        self.start = start;
+        self.dt = dt;
+        self.dt_after = self.first_step_after(j, dt);
+        self.at_start = s.stage_mass(self.m, self.mass_per_impulse, start);
+    }
+}
+
+impl Iterator for BurnSteps<'_> {
+    type Item = BurnStep;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<BurnStep> {
+        while self.k == self.n {
+            if self.j >= self.segments.len() {
+                return None;
+            }
+            self.enter(self.j + 1, 0.0);
+        }
+        let s = &self.segments[self.j];
+        let (k, start, dt) = (self.k, self.start, self.dt);
+        let tau = start + f64::from(k) * dt;
+        let (tau_e, dt_next) = if k + 1 == s.steps {
+            (s.dt, self.dt_after)
+        } else {
+            (start + f64::from(k + 1) * dt, dt)
+        };
+        let end = s.stage_mass(self.m, self.mass_per_impulse, tau_e);
+        let stages = [
+            self.at_start,
+            s.stage_mass(self.m, self.mass_per_impulse, tau + 0.5 * dt),
+            end,
+        ];
+        self.at_start = end;
+        self.k += 1;
+        Some(BurnStep {
+            t_begin: s.t0 + tau,
+            t_end: s.t0 + tau_e,
+            dt,
+            dt_next,
+            stages,
+        })
+    }
+}
