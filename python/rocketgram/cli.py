@@ -5,6 +5,8 @@
   results file (MCAP) beside the PDF, and renders them.
 - ``render``: a results file of ``rocketgram nomograms`` to a PDF (contents page, one A4
   page per motor) and optionally PNGs.
+- ``site``: a results file to a static web site (an index of the motors, one interactive
+  chart each; :func:`rocketgram.site.write_site`).
 
 Each subcommand is an ``add_<name>(subparsers)`` function that registers its parser and sets
 ``func`` to a ``run_<name>(args) -> int``; :func:`main` dispatches and turns rocketgram's
@@ -33,10 +35,12 @@ from rocketgram.exceptions import InvalidValueError, RocketgramError
 __all__ = [
     "add_nomograms",
     "add_render",
+    "add_site",
     "build_parser",
     "main",
     "run_nomograms",
     "run_render",
+    "run_site",
     "select",
 ]
 
@@ -315,6 +319,52 @@ def run_render(args: argparse.Namespace) -> int:
     return 0
 
 
+def add_site(subparsers: Any) -> None:
+    """Registers ``site``."""
+    p = subparsers.add_parser(
+        "site",
+        help="write the nomograms of a results file as a static web site",
+        description=(
+            "Writes one folder of static files from a results file of `rocketgram nomograms`: "
+            "index.html (the motor table: sortable, searchable, with a guide column for your "
+            "rocket) and one interactive chart per motor. Opens from disk or any web server, "
+            "offline. The folder is written to a temporary folder and renamed; an existing "
+            "site there is replaced, any other non-empty folder is refused."
+        ),
+    )
+    p.add_argument("results", help="results file (MCAP) of `rocketgram nomograms`")
+    p.add_argument("-o", "--out", required=True, metavar="DIR", help="the site folder to write")
+    p.add_argument(
+        "--motor",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="only this motor (designation or common name; repeat for several)",
+    )
+    p.add_argument(
+        "--manufacturer", metavar="NAME", help="only this manufacturer's motors (or: where to look)"
+    )
+    p.add_argument("--title", metavar="TEXT", help="heading of the index page")
+    p.set_defaults(func=run_site)
+
+
+def run_site(args: argparse.Namespace) -> int:
+    """Runs ``site``."""
+    from rocketgram.site import write_site
+
+    results = open_results(args.results)
+    records = select(results, args.motor, args.manufacturer)
+    report = write_site(records, args.out, title=args.title)
+    print(
+        f"wrote {report.path}: {report.motors} motor charts, {report.files} files, "
+        f"{report.bytes / 1e6:.1f} MB in {report.seconds:.1f} s; open "
+        f"{report.path / 'index.html'}"
+    )
+    for f in results.failures:
+        print(f"not in the file (failed in the run): {f.designation} ({f.manufacturer}): {f.error}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The parser of ``python -m rocketgram`` with every subcommand."""
     parser = argparse.ArgumentParser(
@@ -324,6 +374,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     add_nomograms(sub)
     add_render(sub)
+    add_site(sub)
     return parser
 
 
