@@ -413,17 +413,18 @@ def _legend_masks() -> str:
     )
 
 
-def _rocket_form() -> str:
-    return """<form class="rocket" id="rocket-form" autocomplete="off">
-  <fieldset>
-    <legend>Your rocket</legend>
+def _rocket_form(open_: bool) -> str:
+    return f"""<details class="rocket-box" id="rocket-box"{" open" if open_ else ""}>
+<summary>Your rocket: <span id="rocket-summary">none entered</span></summary>
+<form class="rocket" id="rocket-form" autocomplete="off">
+  <div class="fields">
     <label>dry mass <span class="hint" data-hint="mass">kg (or 850 g)</span>
-      <input name="mass" inputmode="decimal" placeholder="without motor"></label>
+      <input name="mass" inputmode="decimal" placeholder="e.g. 1.2"></label>
     <label>body diameter <span class="hint" data-hint="diameter">mm</span>
       <input name="diameter" inputmode="decimal" placeholder="e.g. 54"></label>
-    <label>Cd <span class="hint">drag coefficient</span>
+    <label>Cd <span class="hint">drag coeff.</span>
       <input name="cd" inputmode="decimal" placeholder="e.g. 0.5"></label>
-    <label>units
+    <label>units <span class="hint">&nbsp;</span>
       <select name="units"><option value="metric">metric</option>
       <option value="imperial">imperial</option></select></label>
     <div class="rocket-actions">
@@ -431,9 +432,10 @@ def _rocket_form() -> str:
       <button type="button" id="rocket-clear">Clear</button>
       <a id="rocket-link" class="share" href="#" hidden>link to this rocket</a>
     </div>
-  </fieldset>
+  </div>
   <p class="rocket-error" id="rocket-error" role="alert"></p>
-</form>"""
+</form>
+</details>"""
 
 
 def _bound_text() -> str:
@@ -449,13 +451,12 @@ def _bound_text() -> str:
 def _index_page(title: str, catalog: str, count: int) -> str:
     body = f"""<header class="top">
   <h1>{html.escape(title)}</h1>
-  <p class="lede">{count} motors. Each chart shows the apogee (green) and the time to apogee
-  (red) of every rocket over its liftoff mass and drag, with the ejection delays the motor is
-  sold with (blue). Enter your rocket to see, for every motor, how high it goes and which
-  delay fits; open a motor for its chart and point at it.</p>
+  <p class="lede">{count} motors. Enter your rocket: the table shows, for every motor, how
+  high it goes, when it reaches apogee and which delay fits. Open a motor for its chart
+  (apogee green, time to apogee red, sold delays blue) and point at it.</p>
 </header>
 <main>
-{_rocket_form()}
+{_rocket_form(True)}
 <p class="guide-note" id="guide-note" hidden></p>
 <section class="filters" aria-label="filter the motors">
   <label class="search">search <input type="search" id="search" placeholder="J350, Blue Thunder, 38 mm…"></label>
@@ -493,7 +494,7 @@ def _chart_page(data: dict[str, Any], title: str) -> str:
   <p class="motor-data" id="motor-data"></p>
 </header>
 <main class="chart-main">
-{_rocket_form()}
+{_rocket_form(False)}
 <section class="readout" id="readout" aria-live="polite">
   <p class="readout-hint">Point at the chart (or tap it) for the apogee, the time to apogee
   and the delay at that mass and K.</p>

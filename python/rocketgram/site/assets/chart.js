@@ -305,7 +305,7 @@
 
   function drawMain(width, height, narrow) {
     var size = narrow ? 11 : 12;
-    var margin = { left: narrow ? 50 : 60, right: narrow ? 8 : 14, top: narrow ? 34 : 40, bottom: narrow ? 38 : 44 };
+    var margin = { left: narrow ? 58 : 62, right: narrow ? 8 : 14, top: narrow ? 34 : 40, bottom: narrow ? 38 : 44 };
     var f = makeFrame(width, height, margin);
     var svg = el("svg", { width: width, height: height, viewBox: "0 0 " + width + " " + height,
       "class": "nomogram", role: "img",
@@ -342,7 +342,7 @@
     axisText(svg, f.left + f.pw / 2, height - 6, "liftoff mass m with the loaded motor (kg)", "axis-label");
     axisText(svg, f.left + f.pw / 2, 12, "burnt-out mass m₀ = m − mₚ (kg)", "axis-label small");
     var kl = axisText(svg, 0, 0, "K = ρ·A·Cd at the site (kg/m)", "axis-label");
-    kl.setAttribute("transform", "translate(" + (narrow ? 11 : 14) + "," + r2(f.top + f.ph / 2) + ") rotate(-90)");
+    kl.setAttribute("transform", "translate(" + (narrow ? 12 : 14) + "," + r2(f.top + f.ph / 2) + ") rotate(-90)");
 
     var plot = el("g", { "clip-path": "url(#plot-clip)" }, svg);
     // Masked regions and delay bands, from the grid.
@@ -601,8 +601,8 @@
     });
     var head = document.createElement("div");
     head.className = "ro-head";
-    head.textContent = (source === "rocket" ? "Your rocket: " : "At ") + "m = " + RG.units.mass(r.m, u) +
-      " (m₀ = " + RG.units.mass(r.m - motor.propellant_mass_kg, u) + "), K = " + RG.units.k(r.k);
+    head.textContent = (source === "rocket" ? "Your rocket: " : "") + "m " + RG.units.mass(r.m, u) +
+      " · m₀ " + RG.units.mass(r.m - motor.propellant_mass_kg, u) + " · K " + RG.units.k(r.k);
     readoutEl.appendChild(head);
     var grid = document.createElement("div");
     grid.className = "ro-grid";
@@ -620,17 +620,17 @@
       if (r.nearestDelay === null) {
         nd = motor.plugged ? "plugged motor (no ejection charge)" : "no delays listed";
       } else {
-        nd = r.nearestDelay + " s (fires " + Math.abs(r.delayError).toFixed(1) + " s " +
-          (r.delayError >= 0 ? "after" : "before") + " apogee)";
+        nd = r.nearestDelay + " s (" + Math.abs(r.delayError).toFixed(1) + " s " +
+          (r.delayError >= 0 ? "late" : "early") + ")";
       }
-      grid.appendChild(line("nearest sold delay", nd, "delay"));
+      grid.appendChild(line("nearest delay", nd, "delay"));
     }
     var notes = [];
     if (r.flags & RG.surface.FLAG.noLiftoff) { notes.push("no liftoff"); }
-    if (r.flags & RG.surface.FLAG.lowThrustToWeight) { notes.push("liftoff thrust/weight below 5: unsafe"); }
-    if (r.flags & RG.surface.FLAG.highMach) { notes.push("Mach above 0.8: constant Cd not credible"); }
+    if (r.flags & RG.surface.FLAG.lowThrustToWeight) { notes.push("thrust/weight < 5: unsafe"); }
+    if (r.flags & RG.surface.FLAG.highMach) { notes.push("Mach > 0.8: Cd not credible"); }
     if (r.status === "approximate") { notes.push("next to the no-liftoff region: bilinear, approximate"); }
-    if (notes.length) { grid.appendChild(line("warning", notes.join("; "), "warn")); }
+    if (notes.length) { grid.appendChild(line("⚠", notes.join("; "), "warn")); }
     readoutEl.appendChild(grid);
   }
 
@@ -700,8 +700,9 @@
     var narrow = width < 640;
     // The whole chart in view below the (sticky) readout.
     var room = window.innerHeight - readoutEl.offsetHeight - 24;
+    var top = figure.getBoundingClientRect().top + window.scrollY;
     var height = narrow ? Math.round(Math.min(Math.max(width * 1.25, 340), Math.max(room, 400))) :
-      Math.round(Math.min(Math.max(width * 0.66, 420), Math.max(room, 480)));
+      Math.round(Math.min(width * 0.7, Math.max(window.innerHeight - top - 12, 460), room));
     view = drawMain(width, height, narrow);
     figure.textContent = "";
     figure.appendChild(view.svg);

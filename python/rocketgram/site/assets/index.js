@@ -95,6 +95,12 @@
       } }
   ];
 
+  // The guide columns come right after the motor (on a phone they are what is looked for);
+  // the manufacturer column only when there are several.
+  var several = motors.some(function (m) { return m.manufacturer !== motors[0].manufacturer; });
+  COLUMNS = [COLUMNS[0]].concat(COLUMNS.filter(function (c) { return c.guide; }),
+    COLUMNS.slice(1).filter(function (c) { return !c.guide && (several || c.key !== "manufacturer"); }));
+
   var table = document.getElementById("motors");
   var headRow = table.tHead.rows[0];
   var body = table.tBodies[0];
@@ -163,6 +169,16 @@
       var m = motors[i], g = guide ? guide[i] : null;
       var tr = document.createElement("tr");
       tr.setAttribute("data-slug", m.slug);
+      if (g) {
+        // The guide's numbers at full precision, for scripts and tests.
+        tr.setAttribute("data-status", g.status);
+        tr.setAttribute("data-flags", g.flags);
+        ["apogee", "apexTime", "idealDelay", "nearestDelay"].forEach(function (key) {
+          if (g[key] !== null) {
+            tr.setAttribute("data-" + key.replace(/[A-Z]/g, function (c) { return "-" + c.toLowerCase(); }), g[key]);
+          }
+        });
+      }
       COLUMNS.forEach(function (c) {
         if (c.guide && !guide) { return; }
         var td = document.createElement(c.key === "designation" ? "th" : "td");
@@ -201,9 +217,8 @@
     });
     var u = r.units;
     note.hidden = false;
-    note.textContent = "Guide for a rocket of " + RG.units.mass(r.mass, u) + " dry, " +
-      RG.units.diameter(r.diameter, u) + " diameter, Cd " + r.cd +
-      ": liftoff mass = dry mass + the loaded motor.";
+    note.textContent = "Guide columns for " + RG.units.mass(r.mass, u) + " dry, " +
+      RG.units.diameter(r.diameter, u) + ", Cd " + r.cd + " (liftoff mass: plus the loaded motor).";
   }
 
   RG.receiveSurfaces = function (data) {

@@ -88,9 +88,12 @@
     var error = document.getElementById("rocket-error");
     var link = document.getElementById("rocket-link");
     listeners.push(onChange);
+    var summary = document.getElementById("rocket-summary");
     listeners.push(function (r) {
       link.hidden = !r;
       link.href = window.location.pathname.split("/").pop() + query(r);
+      summary.textContent = r ? RG.units.mass(r.mass, r.units) + " dry, " +
+        RG.units.diameter(r.diameter, r.units) + ", Cd " + r.cd : "none (open to enter one)";
     });
 
     function hints(system) {
@@ -116,6 +119,8 @@
     }
     if (!start) { start = fromStorage(); }
     fill(start);
+    // With a rocket already given, the form folds to its one-line summary.
+    if (start) { document.getElementById("rocket-box").open = false; }
 
     form.addEventListener("submit", function (ev) {
       ev.preventDefault();
