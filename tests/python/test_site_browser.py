@@ -135,8 +135,9 @@ def test_index_from_disk_sorts_and_filters(desktop: Any, site: Path, results: An
     search.send_keys("j3")
     assert [r.get_attribute("data-slug") for r in _rows(desktop)] == ["AeroTech-J350W"]
     search.clear()
-    d38 = sorted(f"AeroTech-{r.designation}" for r in results
-                 if round(r.motor.diameter_m * 1e3) == 38)
+    d38 = sorted(
+        f"AeroTech-{r.designation}" for r in results if round(r.motor.diameter_m * 1e3) == 38
+    )
     search.send_keys("38 mm")  # diameters are searched too
     assert sorted(r.get_attribute("data-slug") for r in _rows(desktop)) == d38
     search.clear()
@@ -144,8 +145,11 @@ def test_index_from_disk_sorts_and_filters(desktop: Any, site: Path, results: An
     Select(desktop.find_element(By.ID, "filter-class")).select_by_value("K")
     assert [r.get_attribute("data-slug") for r in _rows(desktop)] == ["AeroTech-K185W"]
     Select(desktop.find_element(By.ID, "filter-class")).select_by_value("")
-    option = next(o for o in Select(desktop.find_element(By.ID, "filter-diameter")).options
-                  if o.text == "38 mm")
+    option = next(
+        o
+        for o in Select(desktop.find_element(By.ID, "filter-diameter")).options
+        if o.text == "38 mm"
+    )
     option.click()
     assert sorted(r.get_attribute("data-slug") for r in _rows(desktop)) == d38
     assert "of 6 motors" in desktop.find_element(By.ID, "count").text
@@ -168,7 +172,7 @@ def _hover(driver: Any, m: float, k: float) -> dict[str, float]:
     p = driver.execute_script("return RG.chart.toPixel(arguments[0], arguments[1])", m, k)
     size = svg.size
     ActionChains(driver).move_to_element_with_offset(
-        svg, int(round(p["x"] - size["width"] / 2)), int(round(p["y"] - size["height"] / 2))
+        svg, round(p["x"] - size["width"] / 2), round(p["y"] - size["height"] / 2)
     ).perform()
     ro = driver.find_element(By.ID, "readout")
     assert ro.get_attribute("data-source") == "pointer"
@@ -208,7 +212,11 @@ def test_hover_readout_matches_the_engine(
         assert got["apogee"] == pytest.approx(ref.h_s, rel=BOUND_H)
         assert got["apex-time"] == pytest.approx(ref.t_s, abs=BOUND_T)
         assert got["ideal-delay"] == pytest.approx(ref.ideal_delay_s, abs=BOUND_T)
-        if ref.nearest_delay_s is not None and abs(ref.ideal_delay_s % 2 - 1) > 0.1:
+        delays = sorted(record.motor.delays_s)
+        mids = [(a + b) / 2 for a, b in zip(delays, delays[1:])]
+        if ref.nearest_delay_s is not None and all(
+            abs(ref.ideal_delay_s - c) > BOUND_T for c in mids
+        ):
             assert got["nearest-delay"] == ref.nearest_delay_s
         assert f"{got['apogee']:.0f} m" in got["text"]
     assert _errors(desktop) == []
@@ -280,8 +288,9 @@ def test_rocket_fills_the_guide_column(desktop: Any, site: Path, results: Any) -
         if not inside:
             assert row["status"] == "off_chart", (record.designation, row)
             continue
-        ref = rocketgram.flight(record.motor, mass=dry + record.motor.loaded_mass_kg,
-                                diameter=d, cd=cd)
+        ref = rocketgram.flight(
+            record.motor, mass=dry + record.motor.loaded_mass_kg, diameter=d, cd=cd
+        )
         assert ref.k_site_kg_m == pytest.approx(k, rel=1e-12)
         assert row["status"] == "ok", (record.designation, row)
         assert row["apogee"] == pytest.approx(ref.h_s, rel=BOUND_H)
@@ -327,8 +336,9 @@ def test_rocket_is_marked_on_the_chart(desktop: Any, site: Path, results: Any) -
     ref = rocketgram.flight(record.motor, mass=m, diameter=0.098, cd=0.6)
     assert float(ro.get_attribute("data-apogee")) == pytest.approx(ref.h_s, rel=BOUND_H)
     dot = desktop.find_element(By.CSS_SELECTOR, "#chart .rocket-dot")
-    p = desktop.execute_script("return RG.chart.toPixel(arguments[0], arguments[1])",
-                               m, ref.k_site_kg_m)
+    p = desktop.execute_script(
+        "return RG.chart.toPixel(arguments[0], arguments[1])", m, ref.k_site_kg_m
+    )
     assert float(dot.get_attribute("cx")) == pytest.approx(p["x"], abs=0.01)
     assert float(dot.get_attribute("cy")) == pytest.approx(p["y"], abs=0.01)
     # The helper marks the same rocket's diameter and Cd.
@@ -343,14 +353,16 @@ def test_unit_parser_agrees_with_rocketgram(desktop: Any, site: Path) -> None:
     got = desktop.execute_script(
         "return [arguments[0].map(function (t) { return RG.units.parseMass(t, 'metric'); }),"
         " arguments[1].map(function (t) { return RG.units.parseDiameter(t, 'metric'); })]",
-        masses, diameters,
+        masses,
+        diameters,
     )
     assert got[0] == pytest.approx([rocketgram.parse_mass(t) for t in masses], rel=1e-15)
     assert got[1] == pytest.approx([rocketgram.parse_diameter(t) for t in diameters], rel=1e-15)
     for bad in ("12 parsec", "kg", ""):
         message = desktop.execute_script(
             "try { RG.units.parseMass(arguments[0], 'metric'); return null; }"
-            " catch (e) { return e.message; }", bad,
+            " catch (e) { return e.message; }",
+            bad,
         )
         assert message, bad
         with pytest.raises(ValueError):
@@ -390,8 +402,8 @@ def test_phone_and_desktop_layouts(desktop: Any, phone: Any, site: Path, results
         if driver is phone:
             # A tap: the touch pointer's click pins the crosshair.
             from selenium.webdriver.common.actions.action_builder import ActionBuilder
-            from selenium.webdriver.common.actions.pointer_input import PointerInput
             from selenium.webdriver.common.actions.interaction import POINTER_TOUCH
+            from selenium.webdriver.common.actions.pointer_input import PointerInput
 
             rect = driver.execute_script(
                 "var r = arguments[0].getBoundingClientRect(); return [r.left, r.top];", svg

@@ -94,7 +94,10 @@ def _slug(record: NomogramRecord) -> str:
 
 def _axis(values: np.ndarray, scale: str, nodes: list[float]) -> dict[str, Any]:
     return {
-        "lo": float(values[0]), "hi": float(values[-1]), "n": len(values), "scale": scale,
+        "lo": float(values[0]),
+        "hi": float(values[-1]),
+        "n": len(values),
+        "scale": scale,
         "nodes": [int(p) if p == int(p) else p for p in nodes],
     }
 
@@ -161,7 +164,7 @@ def engine_grid(
     col = {p: i for i, p in enumerate(pos_m)}
     row = {p: j for j, p in enumerate(pos_k)}
     shape = (len(pos_k), len(pos_m))
-    out = {
+    out: dict[str, np.ndarray] = {
         "apogee_m": np.zeros(shape),
         "apex_time_s": np.zeros(shape),
         "flags": np.zeros(shape, dtype=np.uint8),
@@ -180,8 +183,10 @@ def engine_grid(
                 sub = surface(
                     record.motor,
                     grid=(len(ms), len(ks)),
-                    mass_range=(_at(m_lo, m_hi, nm, False, ms[0]),
-                                _at(m_lo, m_hi, nm, False, ms[-1])),
+                    mass_range=(
+                        _at(m_lo, m_hi, nm, False, ms[0]),
+                        _at(m_lo, m_hi, nm, False, ms[-1]),
+                    ),
                     k_range=(_at(k_lo, k_hi, nk, log, ks[0]), _at(k_lo, k_hi, nk, log, ks[-1])),
                     k_scale=s.k_scale,
                     **engine,
@@ -307,8 +312,11 @@ def _site(records: list[NomogramRecord]) -> dict[str, Any] | None:
 
 
 def _chart_data(
-    record: NomogramRecord, row: dict[str, Any], site: dict[str, Any] | None,
-    prev: dict[str, Any] | None, nxt: dict[str, Any] | None,
+    record: NomogramRecord,
+    row: dict[str, Any],
+    site: dict[str, Any] | None,
+    prev: dict[str, Any] | None,
+    nxt: dict[str, Any] | None,
 ) -> dict[str, Any]:
     nomo = record.nomogram
     motor = record.motor
@@ -336,7 +344,9 @@ def _chart_data(
             "density_kg_m3": nomo.site_density_kg_m3,
             "temperature_offset_k": nomo.temperature_offset_k,
             "model": nomo.model,
-        } if site is None else site,
+        }
+        if site is None
+        else site,
         "surface": _surface_block(record),
         "thrust": {
             "t": [round(float(v), 4) for v in t],
@@ -358,9 +368,9 @@ def _chart_data(
         },
         "best_mass": best,
         "prev": {"page": f"{prev['slug']}.html", "designation": prev["designation"]}
-        if prev else None,
-        "next": {"page": f"{nxt['slug']}.html", "designation": nxt["designation"]}
-        if nxt else None,
+        if prev
+        else None,
+        "next": {"page": f"{nxt['slug']}.html", "designation": nxt["designation"]} if nxt else None,
         "atmosphere": _atmosphere(nomo.temperature_offset_k, nomo.site_altitude_m),
         "interpolation": INTERPOLATION_BOUND,
     }
@@ -475,8 +485,9 @@ mass is its dry mass plus the loaded motor; K = ρ·A·Cd at the launch site. {_
 </main>
 <footer>rocketgram {html.escape(__version__)} · computed with the {html.escape("engine")} of
 rocketgram; works offline.</footer>"""
-    return _page(title, body, "rg-catalog", catalog, ["units.js", "surface.js", "rocket.js",
-                                                      "index.js"], "")
+    return _page(
+        title, body, "rg-catalog", catalog, ["units.js", "surface.js", "rocket.js", "index.js"], ""
+    )
 
 
 def _chart_page(data: dict[str, Any], title: str) -> str:
@@ -528,14 +539,18 @@ def _chart_page(data: dict[str, Any], title: str) -> str:
 </main>
 <footer>rocketgram {html.escape(__version__)} · {html.escape(title)}</footer>"""
     return _page(
-        f"{name} · {title}", body, "rg-chart", _json(data),
-        ["units.js", "surface.js", "rocket.js", "chart.js"], "../",
+        f"{name} · {title}",
+        body,
+        "rg-chart",
+        _json(data),
+        ["units.js", "surface.js", "rocket.js", "chart.js"],
+        "../",
     )
 
 
-def _records(results: Results | Iterable[NomogramRecord] | str | os.PathLike[str]) -> list[
-    NomogramRecord
-]:
+def _records(
+    results: Results | Iterable[NomogramRecord] | str | os.PathLike[str],
+) -> list[NomogramRecord]:
     if isinstance(results, (str, os.PathLike)):
         results = open_results(results)
     records = list(results)
@@ -607,8 +622,10 @@ def write_site(
     _check_target(target)
     if title is None:
         makers = sorted({r.manufacturer for r in records})
-        title = "rocketgram charts: " + ", ".join(makers[:4]) + (
-            f" and {len(makers) - 4} more" if len(makers) > 4 else ""
+        title = (
+            "rocketgram charts: "
+            + ", ".join(makers[:4])
+            + (f" and {len(makers) - 4} more" if len(makers) > 4 else "")
         )
 
     slugs: list[str] = []
@@ -639,15 +656,22 @@ def write_site(
         surfaces = []
         for i, (record, row) in enumerate(zip(records, rows)):
             data = _chart_data(
-                record, row, site, rows[i - 1] if i > 0 else None,
+                record,
+                row,
+                site,
+                rows[i - 1] if i > 0 else None,
                 rows[i + 1] if i + 1 < len(rows) else None,
             )
             surfaces.append(data["surface"])
             size += _write(temp / "motors" / f"{row['slug']}.html", _chart_page(data, title))
             files += 1
         catalog = {
-            "format": FORMAT, "version": VERSION, "title": title, "site": site,
-            "interpolation": INTERPOLATION_BOUND, "motors": rows,
+            "format": FORMAT,
+            "version": VERSION,
+            "title": title,
+            "site": site,
+            "interpolation": INTERPOLATION_BOUND,
+            "motors": rows,
         }
         size += _write(temp / "index.html", _index_page(title, _json(catalog), len(rows)))
         size += _write(
@@ -658,8 +682,16 @@ def write_site(
         )
         size += _write(
             temp / MARKER,
-            json.dumps({"format": FORMAT, "version": VERSION, "generator": __version__,
-                        "motors": len(rows)}, indent=1) + "\n",
+            json.dumps(
+                {
+                    "format": FORMAT,
+                    "version": VERSION,
+                    "generator": __version__,
+                    "motors": len(rows),
+                },
+                indent=1,
+            )
+            + "\n",
         )
         files += 3
         os.chmod(temp, 0o755)
@@ -668,7 +700,10 @@ def write_site(
         shutil.rmtree(temp, ignore_errors=True)
         raise
     return SiteReport(
-        path=target, motors=len(rows), files=files, bytes=size,
+        path=target,
+        motors=len(rows),
+        files=files,
+        bytes=size,
         seconds=time.monotonic() - started,
     )
 
@@ -694,4 +729,3 @@ def _replace(temp: Path, target: Path) -> None:
 def site_size(path: str | os.PathLike[str]) -> int:
     """Total size in bytes of the files under ``path``."""
     return sum(p.stat().st_size for p in Path(path).rglob("*") if p.is_file())
-

@@ -16,6 +16,7 @@ coordinates, where an interpolation between them is least accurate.
 
 from __future__ import annotations
 
+import itertools
 import os
 import shutil
 from dataclasses import dataclass
@@ -28,7 +29,6 @@ from rocketgram._core import FLAG_NO_LIFTOFF, NomogramRecord
 from rocketgram.site._build import _at, engine_grid, node_positions, uniform_runs
 
 __all__ = ["BrowserNotFound", "MotorError", "browser", "cell_centres", "measure", "readouts"]
-
 
 
 class BrowserNotFound(RuntimeError):
@@ -78,8 +78,12 @@ def browser(width: int = 1440, height: int = 900, *, mobile: bool = False) -> An
     options = webdriver.ChromeOptions()
     options.binary_location = binary
     for arg in (
-        "--headless=new", "--disable-gpu", "--disable-dev-shm-usage", "--hide-scrollbars",
-        "--no-first-run", f"--window-size={max(width, 500)},{height}",
+        "--headless=new",
+        "--disable-gpu",
+        "--disable-dev-shm-usage",
+        "--hide-scrollbars",
+        "--no-first-run",
+        f"--window-size={max(width, 500)},{height}",
     ):
         options.add_argument(arg)
     if hasattr(os, "geteuid") and os.geteuid() == 0:
@@ -90,8 +94,12 @@ def browser(width: int = 1440, height: int = 900, *, mobile: bool = False) -> An
         # A desktop window cannot be narrower than 500 px: emulate the phone's viewport.
         d.execute_cdp_cmd(
             "Emulation.setDeviceMetricsOverride",
-            {"width": width, "height": height, "deviceScaleFactor": 2 if mobile else 1,
-             "mobile": mobile},
+            {
+                "width": width,
+                "height": height,
+                "deviceScaleFactor": 2 if mobile else 1,
+                "mobile": mobile,
+            },
         )
         if mobile:
             d.execute_cdp_cmd("Emulation.setTouchEmulationEnabled", {"enabled": True})
@@ -116,8 +124,8 @@ def cell_centres(record: NomogramRecord) -> Centres:
     s = record.nomogram.surfaces
     nm, nk = len(s.mass_kg), len(s.k_kg_m)
     nodes_m, nodes_k = node_positions(nm), node_positions(nk)
-    mid_m = [0.5 * (a + b) for a, b in zip(nodes_m[:-1], nodes_m[1:])]
-    mid_k = [0.5 * (a + b) for a, b in zip(nodes_k[:-1], nodes_k[1:])]
+    mid_m = [0.5 * (a + b) for a, b in itertools.pairwise(nodes_m)]
+    mid_k = [0.5 * (a + b) for a, b in itertools.pairwise(nodes_k)]
     _, _, g = engine_grid(record, uniform_runs(mid_m), uniform_runs(mid_k))
     log = s.k_scale == "log"
     m_lo, m_hi = float(s.mass_kg[0]), float(s.mass_kg[-1])
@@ -134,7 +142,8 @@ def readouts(driver: Any, index: int, points: np.ndarray) -> list[dict[str, Any]
         "var s = RG.surface.load(RG.siteSurfaces[arguments[0]]);"
         "return RG.surface.readoutMany(s, arguments[1]).map(function (r) {"
         "  return {status: r.status, apogee: r.apogee, apexTime: r.apexTime}; });",
-        index, points.tolist(),
+        index,
+        points.tolist(),
     )
     return out
 
