@@ -13,6 +13,7 @@ or ``CI`` is set (as in ``.ci/run``): there they fail.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from collections.abc import Iterator
@@ -213,7 +214,7 @@ def test_hover_readout_matches_the_engine(
         assert got["apex-time"] == pytest.approx(ref.t_s, abs=BOUND_T)
         assert got["ideal-delay"] == pytest.approx(ref.ideal_delay_s, abs=BOUND_T)
         delays = sorted(record.motor.delays_s)
-        mids = [(a + b) / 2 for a, b in zip(delays, delays[1:])]
+        mids = [(a + b) / 2 for a, b in itertools.pairwise(delays)]
         if ref.nearest_delay_s is not None and all(
             abs(ref.ideal_delay_s - c) > BOUND_T for c in mids
         ):
@@ -245,6 +246,9 @@ def _enter(driver: Any, mass: str, diameter: str, cd: str, units: str = "metric"
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import Select
 
+    box = driver.find_element(By.ID, "rocket-box")
+    if box.get_attribute("open") is None:  # folded to its summary once a rocket is given
+        box.find_element(By.TAG_NAME, "summary").click()
     form = driver.find_element(By.ID, "rocket-form")
     Select(form.find_element(By.NAME, "units")).select_by_value(units)
     for name, value in (("mass", mass), ("diameter", diameter), ("cd", cd)):

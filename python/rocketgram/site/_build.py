@@ -472,6 +472,8 @@ def _index_page(title: str, catalog: str, count: int) -> str:
   <label class="search">search <input type="search" id="search" placeholder="J350, Blue Thunder, 38 mm…"></label>
   <label>diameter <select id="filter-diameter"><option value="">all</option></select></label>
   <label>class <select id="filter-class"><option value="">all</option></select></label>
+  <label class="check" id="fits-box" hidden><input type="checkbox" id="filter-fits">
+    only motors this rocket flies on</label>
   <span class="count" id="count" aria-live="polite"></span>
 </section>
 <div class="table-wrap">

@@ -383,6 +383,13 @@
         "class": "best " + b[1] }, plot);
       labels.obstacle(pts, 1);
     });
+    // The rocket's mark and its label (drawn by drawRocket) are kept free of line labels.
+    var rp = rocketPoint();
+    if (rp) {
+      var geo = rocketLabel(f, f.x(rp.m), f.y(rp.k));
+      labels.mark({ x: f.x(rp.m), y: f.y(rp.k), a: 0 }, 18, 18);
+      labels.mark({ x: geo.cx, y: geo.cy, a: 0 }, geo.w, geo.h);
+    }
     labels.placeAll(el("g", { "class": "labels" }, plot), narrow ? 10.5 : 11.5);
     el("rect", { x: f.left, y: f.top, width: f.pw, height: f.ph, "class": "frame" }, svg);
 
@@ -686,10 +693,20 @@
     el("line", { x1: f.left, y1: r2(y), x2: f.left + f.pw, y2: r2(y), "class": "rocket-line" }, g);
     el("line", { x1: r2(x), y1: f.top, x2: r2(x), y2: f.top + f.ph, "class": "rocket-line" }, g);
     el("circle", { cx: r2(x), cy: r2(y), r: 7, "class": "rocket-dot" }, g);
-    var onRight = x < f.left + f.pw - 90;
-    var t = el("text", { x: r2(x + (onRight ? 11 : -11)), y: r2(y - 9), "class": "rocket-label",
-      "text-anchor": onRight ? "start" : "end" }, g);
+    var geo = rocketLabel(f, x, y);
+    var t = el("text", { x: r2(geo.x), y: r2(geo.y), "class": "rocket-label", "text-anchor": geo.anchor }, g);
     t.textContent = "your rocket";
+  }
+
+  /* Where the rocket's label goes: right of the dot, or left of it near the right edge,
+   * above it, or below it near the top; with its box (centre, size) for the labels. */
+  function rocketLabel(f, x, y) {
+    var w = textWidth("your rocket", 13) + 4, h = 17;
+    var right = x < f.left + f.pw - w - 16;
+    var above = y > f.top + h + 10;
+    var lx = x + (right ? 11 : -11), ly = above ? y - 9 : y + 19;
+    return { x: lx, y: ly, anchor: right ? "start" : "end",
+      cx: right ? lx + w / 2 : lx - w / 2, cy: ly - 5, w: w, h: h };
   }
 
   /* ---------- page ---------- */

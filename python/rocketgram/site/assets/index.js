@@ -83,7 +83,7 @@
         if (!g || g.idealDelay === null) { return "–"; }
         if (g.nearestDelay === null) { return m.plugged ? "plugged" : "none sold"; }
         var e = g.delayError;
-        return g.nearestDelay + " s (" + (e >= 0 ? "+" : "−") + fmt(Math.abs(e), 1) + ")";
+        return g.nearestDelay + " s (" + fmt(Math.abs(e), 1) + (e >= 0 ? " late)" : " early)");
       } },
     { key: "g_status", head: "status", guide: true,
       value: function (m, g) { var s = statusOf(g); return s.cls === "ok" ? 0 : s.cls === "warn" ? 1 : s.cls ? 2 : 3; },
@@ -108,6 +108,8 @@
   var fDiam = document.getElementById("filter-diameter");
   var fClass = document.getElementById("filter-class");
   var count = document.getElementById("count");
+  var fFits = document.getElementById("filter-fits");
+  var fitsBox = document.getElementById("fits-box");
   var note = document.getElementById("guide-note");
 
   function header() {
@@ -155,6 +157,7 @@
       if (fDiam.value && String(m.diameter_mm) !== fDiam.value) { return; }
       if (fClass.value && m.impulse_class !== fClass.value) { return; }
       if (words.length && !matches(m, words)) { return; }
+      if (guide && fFits.checked && guide[i].apogee === null) { return; }
       idx.push(i);
     });
     if (sort.key) {
@@ -232,6 +235,7 @@
   };
 
   function onRocket(r) {
+    fitsBox.hidden = !r;
     if (!r) {
       guide = null;
       note.hidden = true;
@@ -272,7 +276,7 @@
     .sort(function (a, b) { return CLASS_ORDER.indexOf(a) - CLASS_ORDER.indexOf(b); });
   options(fClass, classes, function (v) { return v; });
 
-  [search, fDiam, fClass].forEach(function (el) {
+  [search, fDiam, fClass, fFits].forEach(function (el) {
     el.addEventListener("input", render);
     el.addEventListener("change", render);
   });
