@@ -84,7 +84,8 @@ def test_folder_layout_and_catalog(site: Path, results_path: Path) -> None:
     # No page reaches outside the folder or the machine: every src/href is relative.
     for page in [site / "index.html", *(site / "motors").iterdir()]:
         refs = re.findall(r'(?:src|href)="([^"]*)"', page.read_text(encoding="utf-8"))
-        assert refs and all(not re.match(r"^[a-z]+:|^/", r) for r in refs), (page, refs)
+        # (data: URLs are inline: the empty favicon that spares servers a 404)
+        assert refs and all(not re.match(r"^(?!data:)[a-z]+:|^/", r) for r in refs), (page, refs)
 
 
 def test_surfaces_decode_to_the_record_and_the_engine(site: Path, results_path: Path) -> None:

@@ -405,6 +405,7 @@ def _page(title: str, body: str, data_id: str, data: str, scripts: list[str], ba
 <meta name="viewport" content="width=device-width, initial-scale=1">
 <meta name="generator" content="rocketgram {html.escape(__version__)}">
 <title>{html.escape(title)}</title>
+<link rel="icon" href="data:,">
 <link rel="stylesheet" href="{base}assets/rocketgram.css">
 </head>
 <body>
