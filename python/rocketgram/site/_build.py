@@ -470,7 +470,7 @@ def _index_page(title: str, catalog: str, count: int) -> str:
 {_rocket_form(True)}
 <p class="guide-note" id="guide-note" hidden></p>
 <section class="filters" aria-label="filter the motors">
-  <label class="search">search <input type="search" id="search" placeholder="J350, Blue Thunder, 38 mm…"></label>
+  <label class="search">search <input type="search" id="search" placeholder="J350, K185W, 38 mm…"></label>
   <label>diameter <select id="filter-diameter"><option value="">all</option></select></label>
   <label>class <select id="filter-class"><option value="">all</option></select></label>
   <label class="check" id="fits-box" hidden><input type="checkbox" id="filter-fits">
