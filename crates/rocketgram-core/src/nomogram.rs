@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::axis::{Axis, Scale};
 use crate::contour::{GridValues, TraceOptions, trace_level};
 use crate::error::{Error, Result};
-use crate::flight::{Apex, FlightModel, FlightStatus, drag_parameter_kg_m};
+use crate::flight::{Apex, FlightModel, FlightStatus, LIGHTEST_CHART_ROCKET, drag_parameter_kg_m};
 use crate::levels::round_levels;
 use crate::motor::Motor;
 
@@ -87,7 +87,7 @@ impl Default for NomogramOptions {
 #[must_use]
 pub fn default_ranges(motor: &Motor, model: &FlightModel) -> ((f64, f64), (f64, f64)) {
     const MIN_USEFUL_DELTA_V_M_S: f64 = 30.0;
-    let m_min = 1.2 * motor.loaded_mass_kg;
+    let m_min = LIGHTEST_CHART_ROCKET * motor.loaded_mass_kg;
     let by_thrust = motor.curve.average_thrust_n() / (3.0 * model.g0_m_s2());
     let by_impulse = motor.curve.total_impulse_ns() / MIN_USEFUL_DELTA_V_M_S;
     let m_max = by_thrust.min(by_impulse).max(2.0 * m_min);

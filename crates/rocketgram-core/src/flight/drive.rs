@@ -414,22 +414,29 @@ impl FlightModel {
         n: u32,
         active: &[bool; N],
         rec: &mut R,
-    ) -> [Result<(f64, f64)>; N] {
+    ) -> [Result<((f64, f64), f64)>; N] {
+        let coast = StageMass::coast(m0);
         let mesh: [CoastMesh; N] = std::array::from_fn(|l| {
             if active[l] {
-                CoastMesh::new(t_end[l] - self.burn_time_s, n)
+                let kd = envs[l].air(hb[l], vb[l]).1;
+                let drag_time_s = m0 / (kd * vb[l].abs()).max(f64::MIN_POSITIVE);
+                CoastMesh::new(t_end[l] - self.burn_time_s, n, drag_time_s)
             } else {
                 CoastMesh::RESTING
             }
         });
-        let coast = StageMass::coast(m0);
         let mut h: [f64; N] = std::array::from_fn(|l| if active[l] { hb[l] } else { 0.0 });
         let mut v: [f64; N] = std::array::from_fn(|l| if active[l] { vb[l] } else { 0.0 });
-        let mut air = StepAir::new(envs, &h, &v, &std::array::from_fn(|l| mesh[l].dt(0)));
+        let mut dt: [f64; N] = std::array::from_fn(|l| mesh[l].first());
+        let mut air = StepAir::new(envs, &h, &v, &dt);
         let mut layer = h.map(|h| self.layer_of(h));
-        for k in 0..n {
-            let dt = std::array::from_fn(|l| mesh[l].dt(k));
-            let dt_next = std::array::from_fn(|l| mesh[l].dt(k + 1));
+        let mut elapsed = 0.0;
+        let mut max_v_dt = [0.0_f64; N];
+        for _ in 0..n {
+            let dt_next = std::array::from_fn(|l| mesh[l].next(dt[l]));
+            for l in 0..N {
+                max_v_dt[l] = max_v_dt[l].max(v[l].abs() * dt[l]);
+            }
             match K::AIR {
                 StageAir::Linearised => self.coast_step(
                     envs,
@@ -451,8 +458,9 @@ impl FlightModel {
                 }
             }
             if R::ON {
+                elapsed += dt[0];
                 rec.push(Sample {
-                    time_s: self.burn_time_s + mesh[0].elapsed(k + 1),
+                    time_s: self.burn_time_s + elapsed,
                     h_m: h[0],
                     v_m_s: v[0],
                     a_m_s2: envs[0].accel(h[0], v[0], coast),
@@ -460,8 +468,9 @@ impl FlightModel {
                     mach: envs[0].mach(h[0], v[0]),
                 });
             }
+            dt = dt_next;
         }
-        std::array::from_fn(|l| self.coast_end(h[l], v[l]))
+        std::array::from_fn(|l| self.coast_end(h[l], v[l]).map(|hv| (hv, max_v_dt[l])))
     }
 
     /// The layer bracket `(below, above)` of height `h`: the nearest boundaries below and
@@ -596,7 +605,8 @@ impl FlightModel {
 
     /// One Newton pass of the apex search ended at `(h, v)` at `t_end`: done once the rest of
     /// the coast to the apex is short enough for [`Self::local_coast`], else the next end
-    /// time; `last` keeps the last correction for the error message.
+    /// time; `last` keeps the last correction for the error message, `max_v_dt` is the largest
+    /// `|v| dt` of the pass (for the [`MAX_DRAG_RATE`] check).
     ///
     /// The result is the RK4 coast to `t_end` continued by the closed form, not a fixed point
     /// `t_end = t_S`: the step size then differs by `|d| / T` (`T` the coast) from the one
@@ -609,9 +619,8 @@ impl FlightModel {
         &self,
         env: &Environment<'_, STANDARD_AIR>,
         m0: f64,
-        v_b: f64,
         t_end: f64,
-        (h, v): (f64, f64),
+        ((h, v), max_v_dt): ((f64, f64), f64),
         last: &mut f64,
     ) -> FineStep {
         let t_b = self.burn_time_s;
@@ -621,13 +630,9 @@ impl FlightModel {
         if let Some((d, dh)) = local
             && (d.abs() < APEX_TOL_S || d.abs() <= ACCEPT_SHARE * (t_end - t_b))
         {
-            // The drag rate of step k is `K v_k dt_k / m`: the speed only falls and the steps
-            // grow at most 3x (see `CoastMesh`), so a later step can exceed the first only
-            // where the drag barely slows the rocket over the first steps, that is where the
-            // first rate is below about 1/28 and every rate below 0.11; wherever the bound
-            // matters, the first step has the largest rate (checked on the last pass only).
-            let dt = CoastMesh::new(t_end - t_b, self.steps.coast).dt(0);
-            let drag_rate = 2.0 * env.drag_factor * v_b.abs() * dt / m0;
+            // The largest drag rate `K |v| dt / m` of the pass, with the site's `K` (the
+            // density only falls above the site).
+            let drag_rate = 2.0 * env.drag_factor * max_v_dt / m0;
             if drag_rate > MAX_DRAG_RATE {
                 return FineStep::Done(Err(Error::TooStiff {
                     phase: "coast",
@@ -697,8 +702,7 @@ impl FlightModel {
                 }
                 match end {
                     Err(e) => done[l] = Some(Err(e)),
-                    Ok(hv) => match self.fine_next(&envs[l], m0, vb[l], t_end[l], hv, &mut last[l])
-                    {
+                    Ok(end) => match self.fine_next(&envs[l], m0, t_end[l], end, &mut last[l]) {
                         FineStep::Again(next) => t_end[l] = next,
                         FineStep::Done(result) => done[l] = Some(result),
                     },

@@ -66,6 +66,10 @@ pub fn drag_parameter_kg_m(density_kg_m3: f64, diameter_m: f64, cd: f64) -> f64 
     density_kg_m3 * std::f64::consts::PI * diameter_m * diameter_m / 4.0 * cd
 }
 
+/// The lightest rocket of a chart's default mass axis, as a multiple of the loaded motor's mass
+/// (`nomogram::default_ranges`); the burn steps are spread for it ([`Steps::burn_min`]).
+pub const LIGHTEST_CHART_ROCKET: f64 = 1.2;
+
 /// Liftoff thrust-to-weight below which a flight is flagged (the usual safety minimum).
 pub const MIN_THRUST_TO_WEIGHT: f64 = 5.0;
 /// Mach number above which a constant `Cd` stops being credible and a flight is flagged.
@@ -182,27 +186,31 @@ pub struct Steps {
     /// liftoff), so every breakpoint is a step boundary.
     pub per_segment: u32,
     /// At least this many steps over the whole burn, spread in proportion to the square root
-    /// of the thrust: a segment of duration `dt` and mean thrust `F` gets
-    /// `max(per_segment, ceil(burn_min w / sum(w)))` steps, `w = sqrt(max(F, F_avg/16)) dt`, so
-    /// long segments are subdivided, the thrust peak gets more steps than the tail, and a gap
-    /// between two pulses still gets its share.
+    /// of the thrust over the mass: a segment of duration `dt` and mean thrust `F` gets
+    /// `max(per_segment, ceil(burn_min w / sum(w)))` steps, `w = sqrt(max(F, F_avg/16)) dt / m`,
+    /// `m` the mass of the lightest chart rocket ([`LIGHTEST_CHART_ROCKET`]) at the segment, so
+    /// long segments are subdivided, the thrust peak gets more steps than the tail, a motor whose
+    /// propellant is much of the rocket's mass gets more steps late in the burn, and a gap
+    /// between two pulses still gets its share. The allocation depends on the motor only, so
+    /// `h_S` and `t_S` stay smooth in `(m, K)` and lanes of one mass share the steps.
     pub burn_min: u32,
-    /// Steps of the coast from burnout to the apex. They are graded: the first takes half the
-    /// mean length, and they grow evenly to 1.5 times it at the apex (the drag, and with it the
-    /// error per step, is largest right after burnout).
+    /// Steps of the coast from burnout to the apex. They grow geometrically with the rocket's
+    /// drag time scale at burnout (short steps where drag slows the rocket fast, see the coast
+    /// mesh in `flight/mesh.rs`).
     pub coast: u32,
 }
 
 impl Default for Steps {
-    /// The counts that keep the reference sets within 1e-7 relative of the adaptive
-    /// reference in `h_S` and `t_S` (the reference tests of `tests/it/flight.rs`): 3 steps per
-    /// segment, at least 70 over the burn, 56 graded coast steps. `burn_min` is what makes the
-    /// bound hold for curves with long segments; measurements in `benches/README.md`.
+    /// The counts that keep every flight a chart can contain within 1e-7 relative of the
+    /// adaptive reference in `h_S` and `t_S`, up to Mach 5 and 80 km (the reference tests of
+    /// `tests/it/flight.rs`): 3 steps per segment, at least 70 over the burn, 84 coast steps.
+    /// `burn_min` is what makes the bound hold for curves with long segments; measurements in
+    /// `benches/README.md`.
     fn default() -> Self {
         Self {
             per_segment: 3,
             burn_min: 70,
-            coast: 56,
+            coast: 84,
         }
     }
 }

@@ -45,47 +45,55 @@ impl Segment {
     }
 }
 
-/// Share of the mean step the first coast step takes; the steps then grow linearly to
-/// `2 - COAST_GRADE` times the mean at the apex. Chosen for the smallest worst error of the
-/// reference sets at the default 56 coast steps (`benches/README.md` has the comparison).
-const COAST_GRADE: f64 = 0.5;
+/// Growth of the coast steps of a rocket without drag: the last step is `1 + COAST_GROWTH_MIN`
+/// times the first.
+const COAST_GROWTH_MIN: f64 = 1.0;
 
-/// The RK4 steps of a coast of duration `span` in `n` steps, short where the rocket is fast:
-/// the drag, and with it the RK4 error per step, is largest right after burnout, while near
-/// the apex the speed is small and the motion nearly free fall. Step `k` is
-/// `first + growth k` long; the steps add up to `span` and grow at most 3-fold.
+/// The RK4 steps of a coast of duration `span` in `n` steps, growing geometrically so that each
+/// step is a fixed share of the rocket's local time scale.
+///
+/// Right after burnout a fast rocket is slowed by drag as `v(t) ~ v_b / (1 + t / tau)`, with
+/// the drag time scale `tau = m0 / (kd v_b)` (drag force `kd v^2`); the solution behaves like a
+/// pole at `t = -tau`, for which steps proportional to `t + tau` are optimal, that is steps
+/// growing geometrically by a factor `1 + span / tau` over the coast. Near the apex the motion
+/// is nearly free fall and the large steps cost little accuracy. A rocket without drag still
+/// gets steps growing by `1 + COAST_GROWTH_MIN`. Step `k` is `first ratio^k` long and the steps
+/// add up to `span`. The mesh is a smooth function of `span` and `tau`, so `h_S` and `t_S` stay
+/// smooth in `(m, K)` (`physics.md` §4); its accuracy is that of [`super::Steps::default`].
 #[derive(Clone, Copy)]
 pub(super) struct CoastMesh {
     first: f64,
-    growth: f64,
+    ratio: f64,
 }
 
 impl CoastMesh {
-    pub(super) fn new(span: f64, n: u32) -> Self {
-        let mean = span / f64::from(n);
-        let growth = 2.0 * (1.0 - COAST_GRADE) * mean / f64::from(n);
+    /// The mesh of a coast of `span` seconds in `n` steps for a drag time scale `drag_time_s`
+    /// (`> 0`, infinite without drag).
+    pub(super) fn new(span: f64, n: u32, drag_time_s: f64) -> Self {
+        let growth = COAST_GROWTH_MIN + span / drag_time_s;
+        let q_minus_1 = (growth.ln_1p() / f64::from(n)).exp_m1();
         Self {
-            first: COAST_GRADE * mean + 0.5 * growth,
-            growth,
+            first: span * q_minus_1 / growth,
+            ratio: 1.0 + q_minus_1,
         }
     }
 
     /// A mesh of steps of zero length (a lane that rests).
     pub(super) const RESTING: Self = Self {
         first: 0.0,
-        growth: 0.0,
+        ratio: 1.0,
     };
 
-    /// Length of step `k` (0-based).
+    /// Length of the first step.
     #[inline(always)]
-    pub(super) fn dt(&self, k: u32) -> f64 {
-        self.first + self.growth * f64::from(k)
+    pub(super) fn first(&self) -> f64 {
+        self.first
     }
 
-    /// Time from the start to the end of the first `k` steps.
-    pub(super) fn elapsed(&self, k: u32) -> f64 {
-        let k = f64::from(k);
-        k * self.first + 0.5 * self.growth * k * (k - 1.0)
+    /// Length of the step after one of length `dt`.
+    #[inline(always)]
+    pub(super) fn next(&self, dt: f64) -> f64 {
+        dt * self.ratio
     }
 }
 

@@ -32,8 +32,8 @@ mod outputs;
 mod rk4;
 
 pub use inputs::{
-    Drag, DragShape, FlightConfig, LaunchSite, MAX_CREDIBLE_MACH, MIN_THRUST_TO_WEIGHT, Model,
-    Rocket, Steps, drag_parameter_kg_m,
+    Drag, DragShape, FlightConfig, LIGHTEST_CHART_ROCKET, LaunchSite, MAX_CREDIBLE_MACH,
+    MIN_THRUST_TO_WEIGHT, Model, Rocket, Steps, drag_parameter_kg_m,
 };
 pub use model::{FlightModel, simulate};
 pub use outputs::{Apex, Flight, FlightStatus, FlightWarning, Sample};

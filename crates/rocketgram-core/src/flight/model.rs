@@ -7,8 +7,8 @@ use std::sync::Arc;
 use super::air::{Environment, StageAir};
 use super::drive::{ConstantAirSteps, ExactAirSteps, LinearisedAirSteps, Recorder};
 use super::inputs::{
-    Drag, DragShape, FlightConfig, LaunchSite, MAX_CREDIBLE_MACH, MIN_THRUST_TO_WEIGHT, Model,
-    Rocket, Steps, drag_parameter_kg_m,
+    Drag, DragShape, FlightConfig, LIGHTEST_CHART_ROCKET, LaunchSite, MAX_CREDIBLE_MACH,
+    MIN_THRUST_TO_WEIGHT, Model, Rocket, Steps, drag_parameter_kg_m,
 };
 use super::mesh::Segment;
 use super::outputs::{Apex, Flight, FlightStatus, FlightWarning, Sample};
@@ -107,7 +107,15 @@ impl FlightModel {
         // A gap without thrust between two pulses still needs steps: the weight's thrust is at
         // least 1/16 of the average (no catalogue curve changes by it).
         let floor = curve.average_thrust_n() / 16.0;
-        let weight = |i: usize| (0.5 * (f[i] + f[i + 1])).max(floor).sqrt() * (t[i + 1] - t[i]);
+        // The lightest rocket a chart holds by default (`nomogram::default_ranges`): where the
+        // propellant is a large share of the mass, the acceleration grows through the burn.
+        let m_light = LIGHTEST_CHART_ROCKET * motor.loaded_mass_kg;
+        let mass_at = |i: usize| {
+            let delivered = 0.5 * (imp[i] + imp[i + 1]) / curve.total_impulse_ns();
+            m_light - motor.propellant_mass_kg * delivered
+        };
+        let weight =
+            |i: usize| (0.5 * (f[i] + f[i + 1])).max(floor).sqrt() / mass_at(i) * (t[i + 1] - t[i]);
         let total_weight: f64 = burning().map(weight).sum();
         let segments = burning()
             .map(|i| {
