@@ -12,8 +12,9 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from collections.abc import Hashable, Iterator, Sequence
+from contextlib import contextmanager
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -23,7 +24,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from rocketgram._core import FlightResult, LevelLine, Motor, Nomogram
+    from rocketgram._core import FlightResult, LevelLine, Motor, Nomogram, Surfaces
 
 __all__ = ["flight", "nomogram", "level_line_path"]
 
@@ -121,6 +122,14 @@ def _text_size_pt(text: str, size: float) -> tuple[float, float]:
         text, FontProperties(size=size), ismath=False
     )
     return float(w), float(h)
+
+
+@functools.lru_cache(maxsize=16)
+def _unit_box(nu: int, nv: int, grow: float) -> tuple[np.ndarray, np.ndarray]:
+    """Sample offsets filling a unit box (``nu`` across, ``nv`` up, scaled by ``grow``),
+    centred on 0, in the order of :meth:`_Labels._box_points`."""
+    mu, mv = np.meshgrid(np.linspace(-0.5, 0.5, nu) * grow, np.linspace(-0.5, 0.5, nv) * grow)
+    return mu.ravel(), mv.ravel()
 
 
 class _Labels:
@@ -254,13 +263,29 @@ class _Labels:
         )
         return inside
 
+    def _box_cells(
+        self, c: np.ndarray, a: np.ndarray, w: float, h: float, nu: int, nv: int, grow: float
+    ) -> np.ndarray:
+        """The cells of :meth:`_box_points` as flat indices into the grids with a border of
+        one cell (``(ny + 2, nx + 2)``), points off the grid on the border: shape
+        ``(n_boxes, nu * nv)``. The same arithmetic as ``_cells(_box_points(...))``."""
+        gu, gv = _unit_box(nu, nv, grow)
+        cos, sin = np.cos(a)[:, None], np.sin(a)[:, None]
+        x = c[:, 0:1] + gu * w * cos - gv * h * sin
+        y = c[:, 1:2] + gu * w * sin + gv * h * cos
+        i = np.floor((x - self.x0) / self.CELL).astype(int)
+        j = np.floor((y - self.y0) / self.CELL).astype(int)
+        np.clip(i, -1, self.nx, out=i)
+        np.clip(j, -1, self.ny, out=j)
+        cells: np.ndarray = (j + 1) * (self.nx + 2) + (i + 1)
+        return cells
+
     @staticmethod
     def _box_points(
         c: np.ndarray, a: np.ndarray, w: float, h: float, nu: int, nv: int, grow: float = 1.0
     ) -> np.ndarray:
         """Points filling rotated boxes: shape ``(n_boxes, nu * nv, 2)``."""
-        mu, mv = np.meshgrid(np.linspace(-0.5, 0.5, nu) * grow, np.linspace(-0.5, 0.5, nv) * grow)
-        gu, gv = mu.ravel(), mv.ravel()
+        gu, gv = _unit_box(nu, nv, grow)
         cos, sin = np.cos(a)[:, None], np.sin(a)[:, None]
         return np.stack(
             [
@@ -279,8 +304,13 @@ class _Labels:
             n_inside = int(self._inside(centre, angle, w, h).sum())
             jobs.append((n_inside, px, centre, angle, color, text, gid))
         jobs.sort(key=lambda j: j[0])
+        # The grids with a border of empty cells: box samples off the panel read zeros
+        # there (as the masked samples of :meth:`_cells` would count).
+        taken = np.zeros((self.ny + 2, self.nx + 2), dtype=bool)
+        taken[1:-1, 1:-1] = self.taken
+        other_lines = np.zeros((self.ny + 2, self.nx + 2), dtype=np.float32)
         for _, px, centre, angle, color, text, gid in jobs:
-            other_lines = np.maximum(self.lines - self._histogram(px), 0.0)
+            other_lines[1:-1, 1:-1] = np.maximum(self.lines - self._histogram(px), 0.0)
             best: tuple[float, Any] | None = None
             for rank, (size, follow, offset, clamp) in enumerate(self.VARIANTS):
                 if (offset or clamp) and best is not None and best[0] < 1000.0:
@@ -303,10 +333,10 @@ class _Labels:
                 c, a = c[inside], a[inside]
                 # A slightly larger box than drawn, sampled finer than a cell along its edges,
                 # so rotated corners cannot slip between samples into a placed label.
-                i, j, ok = self._cells(self._box_points(c, a, w, h, 13, 4, grow=1.15))
+                cells = self._box_cells(c, a, w, h, 13, 4, 1.15)
                 # Covering a label is all but forbidden; hiding bits of other lines is not.
-                cost = (other_lines[j, i] * ok).sum(axis=1) + 1000.0 * (
-                    self.taken[j, i] & ok
+                cost = other_lines.ravel()[cells].sum(axis=1) + 1000.0 * (
+                    taken.ravel()[cells]
                 ).sum(axis=1)
                 if self.placed:
                     p = np.asarray(self.placed)
@@ -334,6 +364,7 @@ class _Labels:
             mark = self._box_points(ck[None, :], np.array([ca]), w, h, 17, 5, grow=1.25)[0]
             mi, mj, mok = self._cells(mark)
             self.taken[mj[mok], mi[mok]] = True
+            taken[mj[mok] + 1, mi[mok] + 1] = True
             self.placed.append((float(ck[0]), float(ck[1])))
             x, y = self.ax.transData.inverted().transform(ck)
             self.ax.text(
@@ -391,21 +422,22 @@ def _draw_lines(
     return count
 
 
-def _shade_flags(ax: Axes, nomo: Nomogram) -> list[Any]:
-    """Shades the invalid regions; returns legend handles."""
-    from matplotlib.patches import Patch
-
-    s = nomo.surfaces
-    mass, k = s.mass_kg, s.k_kg_m
-    handles: list[Any] = []
+def _flag_regions(s: Surfaces) -> list[tuple[Any, str, str, float, str]]:
+    """The invalid regions present in the surfaces: ``(mask, colour, hatch, alpha, legend
+    text)``, in drawing order (the shading and its legend entries both follow this list)."""
     regions = [
         (s.no_liftoff, "#404040", "", 0.35, "no liftoff: thrust never exceeds weight"),
         (s.low_thrust_to_weight, "#808080", "////", 0.12, "liftoff thrust/weight < 5: unsafe"),
         (s.high_mach, "#d08000", "\\\\\\\\", 0.12, "Mach > 0.8: constant Cd not credible"),
     ]
-    for mask, color, hatch, alpha, label in regions:
-        if not mask.any():
-            continue
+    return [r for r in regions if r[0].any()]
+
+
+def _shade_flags(ax: Axes, s: Surfaces) -> None:
+    """Shades the invalid regions of the surfaces (grid cells, as ``contourf`` of the masks);
+    the legend entries come from :func:`_flag_regions`."""
+    mass, k = s.mass_kg, s.k_kg_m
+    for mask, color, hatch, alpha, _label in _flag_regions(s):
         ax.contourf(
             mass,
             k,
@@ -416,8 +448,72 @@ def _shade_flags(ax: Axes, nomo: Nomogram) -> list[Any]:
             hatches=[hatch or None],
             zorder=1,
         )
-        handles.append(Patch(facecolor=color, alpha=max(alpha, 0.3), hatch=hatch, label=label))
-    return handles
+
+
+#: One legend entry: ``("line" | "patch", keyword arguments as sorted pairs)``, hashable so
+#: that equal legends are recognised (see :func:`_stamp_keys`).
+_LegendEntry = tuple[str, tuple[tuple[str, Any], ...]]
+
+
+def _entry(kind: str, **kw: Any) -> _LegendEntry:
+    return (kind, tuple(sorted(kw.items())))
+
+
+def _legend_spec(nomo: Nomogram) -> tuple[_LegendEntry, ...]:
+    """The legend of a nomogram: the line families, the delay lines and their band (if the
+    motor has delays), each shaded region present, the best-mass curves present."""
+    entries = [
+        _entry("line", color=APOGEE_COLOR, label="apogee above the site (m)"),
+        _entry("line", color=APEX_TIME_COLOR, label="time to apogee from ignition (s)"),
+    ]
+    if nomo.delay_lines:
+        tolerance = nomo.delay_lines[0].tolerance_s
+        entries += [
+            _entry(
+                "line", color=DELAY_COLOR, linestyle="--",
+                label="sold delay: ejection exactly at apogee",
+            ),
+            _entry(
+                "patch", facecolor=DELAY_COLOR, alpha=0.2, edgecolor=DELAY_COLOR, linestyle=":",
+                label=f"delay ±{tolerance:g} s: ejection within {tolerance:g} s of apogee",
+            ),
+        ]
+    for _mask, color, hatch, alpha, label in _flag_regions(nomo.surfaces):
+        entries.append(_entry("patch", facecolor=color, alpha=max(alpha, 0.3), hatch=hatch,
+                              label=label))
+    for best, color, label in _best_mass_curves(nomo):
+        if len(best) > 1:
+            entries.append(_entry("line", color=color, linestyle="-.", linewidth=1.6,
+                                  label=label))
+    return tuple(entries)
+
+
+def _best_mass_curves(nomo: Nomogram) -> list[tuple[Any, str, str]]:
+    return [
+        (nomo.best_mass_apogee, APOGEE_COLOR, "mass of the highest apogee, per K"),
+        (nomo.best_mass_apex_time, APEX_TIME_COLOR, "mass of the longest time to apogee, per K"),
+    ]
+
+
+def _legend(fig: Figure, spec: tuple[_LegendEntry, ...]) -> None:
+    """The legend above the main panel, from :func:`_legend_spec`."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles = [
+        Line2D([], [], **dict(kw)) if kind == "line" else Patch(**dict(kw)) for kind, kw in spec
+    ]
+    fig.legend(
+        handles=handles,
+        loc="lower left",
+        bbox_to_anchor=(_MAIN[0], _MAIN[1] + _MAIN[3] + 0.058, _MAIN[2], 0.09),
+        mode="expand",
+        ncol=2,
+        fontsize=7,
+        frameon=False,
+        handlelength=2.4,
+        borderaxespad=0.0,
+    )
 
 
 def _k_axis(axis: Any) -> None:
@@ -431,17 +527,83 @@ def _k_axis(axis: Any) -> None:
     axis.set_minor_formatter(NullFormatter())
 
 
+#: Grid lines of the main panel: width and opacity (the colour is matplotlib's grid colour).
+_GRID = {"linewidth": 0.35, "alpha": 0.5}
+
+
+def _k_grid(ax: Axes) -> None:
+    """The main panel's horizontal grid lines at the major ``K`` ticks, as one line artist
+    drawn like matplotlib's grid lines (same colour, width, opacity, z-order, clipping):
+    the grid is part of the page while the ``K`` axis belongs to the frame (:func:`_layer`)."""
+    import matplotlib
+    from matplotlib.lines import Line2D
+
+    axis = ax.yaxis
+    scale = axis.get_transform()
+    lo, hi = sorted(scale.transform(np.asarray(ax.get_ylim(), dtype=float)))
+    tol = 1e-10 * (hi - lo)  # matplotlib keeps ticks within this of the view
+    ys = [
+        float(v)
+        for v in axis.get_majorticklocs()
+        if lo - tol <= float(scale.transform(np.array([v]))[0]) <= hi + tol
+    ]
+    xs: list[float] = []
+    yy: list[float] = []
+    for y in ys:
+        xs += [0.0, 1.0, math.nan]
+        yy += [y, y, math.nan]
+    line = Line2D(
+        xs, yy, transform=ax.get_yaxis_transform(which="grid"),
+        color=matplotlib.rcParams["grid.color"], linestyle=matplotlib.rcParams["grid.linestyle"],
+        marker="", zorder=1.5, linewidth=_GRID["linewidth"], alpha=_GRID["alpha"],
+    )
+    ax.add_artist(line)
+
+
 def _panel_title(ax: Axes, text: str) -> None:
     """A title above a panel (``set_title`` re-measures the tick labels on every draw)."""
     ax.text(0.5, 1.012, text, transform=ax.transAxes, ha="center", va="bottom", fontsize=8)
 
 
-def _drag_panels(
-    ax_d: Axes, ax_rho: Axes, ax_atm: Axes, nomo: Nomogram, k_lo: float, k_hi: float
-) -> None:
+class _Frame(NamedTuple):
+    """Everything the fixed part of a page depends on: the drag panels, the ``K`` axis and the
+    page background. Nomograms with equal frames have identical fixed
+    parts, so a catalogue PDF draws each distinct one once (see :func:`_stamp_keys`)."""
+
+    diameter_m: float
+    k_lo: float
+    k_hi: float
+    log_k: bool
+    site_altitude_m: float
+    site_density_kg_m3: float
+    temperature_offset_k: float
+
+
+def _frame(nomo: Nomogram) -> _Frame:
+    s = nomo.surfaces
+    k = s.k_kg_m
+    return _Frame(
+        diameter_m=float(nomo.motor.diameter_m),
+        k_lo=float(k[0]),
+        k_hi=float(k[-1]),
+        log_k=s.k_scale == "log",
+        site_altitude_m=float(nomo.site_altitude_m),
+        site_density_kg_m3=float(nomo.site_density_kg_m3),
+        temperature_offset_k=float(nomo.temperature_offset_k),
+    )
+
+
+def _stamp_keys(nomo: Nomogram) -> dict[str, Hashable]:
+    """The keys of a nomogram page's fixed layers (:func:`_layer`): ``"frame"`` and
+    ``"legend"``. Pages with equal keys have identical such layers."""
+    return {"frame": _frame(nomo), "legend": _legend_spec(nomo)}
+
+
+def _drag_panels(ax_d: Axes, ax_rho: Axes, ax_atm: Axes, frame: _Frame) -> None:
     """The left part of the chart: diameter and ``c_w`` give ``A c_w``; times ``rho`` gives K."""
-    motor = nomo.motor
-    rho_site = nomo.site_density_kg_m3
+    rho_site = frame.site_density_kg_m3
+    site_altitude_m = frame.site_altitude_m
+    k_lo, k_hi = frame.k_lo, frame.k_hi
     rho_lo, rho_hi = 0.55, 1.30
     rho_lo = min(rho_lo, 0.9 * rho_site)
     rho_hi = max(rho_hi, 1.05 * rho_site)
@@ -451,7 +613,7 @@ def _drag_panels(
 
     # Diameter over c_w: curves A c_w = const.
     cw = np.linspace(0.2, 1.2, 200)
-    d_motor_mm = motor.diameter_m * 1e3
+    d_motor_mm = frame.diameter_m * 1e3
     d_lo, d_hi = 0.8 * d_motor_mm, 4.5 * d_motor_mm
     for n, acw in enumerate(acw_levels):
         d_mm = np.sqrt(4.0 * acw / (math.pi * cw)) * 1e3
@@ -494,20 +656,20 @@ def _drag_panels(
     ax_rho.grid(True, which="major", linewidth=0.3, alpha=0.5)
 
     # Standard atmosphere above the density panel: site altitude -> density.
-    h_top = max(4000.0, nomo.site_altitude_m + 1500.0)
+    h_top = max(4000.0, site_altitude_m + 1500.0)
     h = np.linspace(0.0, h_top, 120)
-    rho_h = standard_density(h, temperature_offset=nomo.temperature_offset_k)
+    rho_h = standard_density(h, temperature_offset=frame.temperature_offset_k)
     ax_atm.plot(rho_h, h / 1e3, color=DRAG_COLOR, linewidth=1.0)
     ax_atm.plot(
         [rho_lo, rho_site, rho_site],
-        [nomo.site_altitude_m / 1e3, nomo.site_altitude_m / 1e3, 0.0],
+        [site_altitude_m / 1e3, site_altitude_m / 1e3, 0.0],
         color=DELAY_COLOR,
         linestyle="--",
         linewidth=0.9,
     )
     ax_atm.text(
-        rho_site - 0.01, nomo.site_altitude_m / 1e3 + 0.04 * h_top / 1e3,
-        f"site {nomo.site_altitude_m:.0f} m: ρ = {rho_site:.3f}",
+        rho_site - 0.01, site_altitude_m / 1e3 + 0.04 * h_top / 1e3,
+        f"site {site_altitude_m:.0f} m: ρ = {rho_site:.3f}",
         fontsize=6.5, color=DELAY_COLOR, ha="right", va="bottom",
     )
     ax_atm.set_xlim(rho_lo, rho_hi)
@@ -526,17 +688,17 @@ _DIAM = (0.06, 0.075, 0.145, 0.655)
 _ATM = (0.225, 0.785, 0.16, 0.09)
 
 
+def _empty(ax: Axes) -> None:
+    for artist in [*ax.lines, *ax.patches, *ax.texts, *ax.collections, *ax.images]:
+        artist.remove()
+
+
 def _panels(fig: Figure) -> tuple[Axes, Axes, Axes, Axes]:
-    """The four panels, made on a cleared figure, or emptied for reuse when the figure holds
-    the panels of an earlier nomogram (a catalogue PDF draws every page on one figure; new
-    axes would create all their ticks again, the costliest part of a page)."""
+    """The four panels, made on a cleared figure, or reused when the figure holds the panels
+    of an earlier nomogram (a catalogue PDF draws every page on one figure; new axes would
+    create all their ticks again, the costliest part of a page). :func:`_draw` empties them."""
     made = getattr(fig, "_rocketgram_panels", None)
     if made is not None and list(fig.axes) == list(made):
-        for a in made:
-            for artist in [*a.lines, *a.patches, *a.texts, *a.collections, *a.images]:
-                artist.remove()
-        for artist in [*fig.texts, *fig.legends]:
-            artist.remove()
         return made  # type: ignore[no-any-return]
     fig.clear()
     ax = fig.add_axes(_MAIN)
@@ -545,6 +707,9 @@ def _panels(fig: Figure) -> tuple[Axes, Axes, Axes, Axes]:
     ax_atm = fig.add_axes(_ATM, sharex=ax_rho)
     made = (ax, ax_rho, ax_d, ax_atm)
     fig._rocketgram_panels = made  # type: ignore[attr-defined]
+    fig._rocketgram_frame = None  # type: ignore[attr-defined]
+    fig._rocketgram_legend = None  # type: ignore[attr-defined]
+    fig._rocketgram_top = None  # type: ignore[attr-defined]
     return made
 
 
@@ -571,14 +736,25 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
     matplotlib.figure.Figure
         Its main panel is ``fig.axes[0]``.
     """
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-
     if fig is None:
         import matplotlib.pyplot as plt
 
         fig = plt.figure(figsize=(11.69, 8.27))
+    return _draw(nomo, fig)
+
+
+def _draw(nomo: Nomogram, fig: Figure, *, frame: bool = True, legend: bool = True) -> Figure:
+    """:func:`nomogram` on ``fig``; with ``frame=False`` or ``legend=False`` those layers
+    (:func:`_layer`) keep what the figure last held instead of this nomogram's (a catalogue
+    PDF draws each distinct one once and stamps it under the pages). Either is redrawn only
+    when its key (:func:`_stamp_keys`) differs from what the figure holds.
+    ``fig._rocketgram_stamps`` holds this nomogram's keys."""
     ax, ax_rho, ax_d, ax_atm = _panels(fig)
+    _empty(ax)
+    for artist in list(fig.texts):
+        artist.remove()
+    keys = _stamp_keys(nomo)
+    fig._rocketgram_stamps = keys  # type: ignore[attr-defined]
     s = nomo.surfaces
     motor = nomo.motor
     mass, k = s.mass_kg, s.k_kg_m
@@ -590,7 +766,7 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
     if log_k:
         _k_axis(ax.yaxis)
 
-    handles = _shade_flags(ax, nomo)
+    _shade_flags(ax, s)
     labels = _Labels(ax)
 
     # Delay bands, shaded in one pass from the coast-time grid: inside a band where the
@@ -626,44 +802,17 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
         text=lambda ln: f"{_format_value(ln.target)} s",
     )
 
-    for best, color, label in (
-        (nomo.best_mass_apogee, APOGEE_COLOR, "mass of the highest apogee, per K"),
-        (nomo.best_mass_apex_time, APEX_TIME_COLOR, "mass of the longest time to apogee, per K"),
-    ):
+    for best, color, _label in _best_mass_curves(nomo):
         if len(best) > 1:
             ax.plot(best.mass_kg, best.k_kg_m, color=color, linestyle="-.", linewidth=1.6)
             labels.curve(ax.transData.transform(np.column_stack([best.mass_kg, best.k_kg_m])))
-            handles.append(Line2D([], [], color=color, linestyle="-.", linewidth=1.6, label=label))
     labels.place_all()
 
-    families: list[Any] = [
-        Line2D([], [], color=APOGEE_COLOR, label="apogee above the site (m)"),
-        Line2D([], [], color=APEX_TIME_COLOR, label="time to apogee from ignition (s)"),
-    ]
-    if nomo.delay_lines:
-        tolerance = nomo.delay_lines[0].tolerance_s
-        families += [
-            Line2D(
-                [], [], color=DELAY_COLOR, linestyle="--",
-                label="sold delay: ejection exactly at apogee",
-            ),
-            Patch(
-                facecolor=DELAY_COLOR, alpha=0.2, edgecolor=DELAY_COLOR, linestyle=":",
-                label=f"delay ±{tolerance:g} s: ejection within {tolerance:g} s of apogee",
-            ),
-        ]
-    handles = families + handles
-    fig.legend(
-        handles=handles,
-        loc="lower left",
-        bbox_to_anchor=(_MAIN[0], _MAIN[1] + _MAIN[3] + 0.058, _MAIN[2], 0.09),
-        mode="expand",
-        ncol=2,
-        fontsize=7,
-        frameon=False,
-        handlelength=2.4,
-        borderaxespad=0.0,
-    )
+    if legend and fig._rocketgram_legend != keys["legend"]:  # type: ignore[attr-defined]
+        for old in list(fig.legends):
+            old.remove()
+        _legend(fig, keys["legend"])  # type: ignore[arg-type]
+        fig._rocketgram_legend = keys["legend"]  # type: ignore[attr-defined]
 
     ax.set_xlabel("liftoff mass m with the loaded motor (kg)")
     ax.tick_params(labelleft=False, left=True, right=True, labelright=True, labelsize=7.5)
@@ -673,7 +822,8 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
     # axes, a tenth of a page's drawing time.
     ax.xaxis.set_label_coords(0.5, -0.047)
     ax.yaxis.set_label_coords(1.085, 0.5)
-    ax.grid(True, which="major", linewidth=0.35, alpha=0.5)
+    ax.grid(True, axis="x", which="major", **_GRID)
+    _k_grid(ax)
     mp = motor.propellant_mass_kg
 
     def to_m0(m: Any) -> Any:
@@ -682,19 +832,77 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
     def to_m(m0: Any) -> Any:
         return np.asarray(m0, dtype=float) + mp
 
-    for child in list(ax.child_axes):
-        child.remove()
-    top = ax.secondary_xaxis("top", functions=(to_m0, to_m))
-    top.set_xlabel(
-        "burnt-out mass m₀ = m − mₚ (kg), mₚ = propellant", fontsize=8
-    )
-    top.tick_params(labelsize=7)
+    top = fig._rocketgram_top  # type: ignore[attr-defined]
+    if top is not None and list(ax.child_axes) == [top]:
+        top.set_functions((to_m0, to_m))
+        # set_functions alone keeps the scale made with the first functions while the
+        # parent's scale stays the same: set it as the secondary axis would (inverse roles).
+        top.set_xscale("function", functions=(to_m, to_m0))
+    else:
+        for child in list(ax.child_axes):
+            child.remove()
+        top = ax.secondary_xaxis("top", functions=(to_m0, to_m))
+        top.set_xlabel("burnt-out mass m₀ = m − mₚ (kg), mₚ = propellant", fontsize=8)
+        top.tick_params(labelsize=7)
+        fig._rocketgram_top = top  # type: ignore[attr-defined]
 
-    _drag_panels(ax_d, ax_rho, ax_atm, nomo, float(k[0]), float(k[-1]))
+    if frame and fig._rocketgram_frame != keys["frame"]:  # type: ignore[attr-defined]
+        for a in (ax_rho, ax_d, ax_atm):
+            _empty(a)
+        _drag_panels(ax_d, ax_rho, ax_atm, keys["frame"])  # type: ignore[arg-type]
+        fig._rocketgram_frame = keys["frame"]  # type: ignore[attr-defined]
 
     fig.text(0.06, 0.958, _motor_title(motor), fontsize=14, weight="bold", va="baseline")
     fig.text(0.06, 0.945, _motor_data(motor, nomo), fontsize=8.5, va="top", linespacing=1.45)
     return fig
+
+
+#: The layers of a nomogram page (:func:`_layer`).
+LAYERS = ("frame", "legend", "page")
+
+
+@contextmanager
+def _layer(fig: Figure, name: str) -> Iterator[None]:
+    """Shows only one layer of a figure drawn by :func:`_draw` while in the block (to save
+    it); the three layers, stacked in the order of :data:`LAYERS`, give the whole figure.
+
+    - ``"frame"``: the white page and panel background, the drag panels and the ``K`` axis
+      (ticks, tick labels and axis label). It depends only on :class:`_Frame`.
+    - ``"legend"``: the legend, from :func:`_legend_spec`.
+    - ``"page"``: everything else: the main panel's content and frame, its mass axes (the
+      top one places its label from its tick labels), the title and motor data. Nothing of it overlaps the other layers except the main
+      panel's content over its background.
+
+    Raises ``ValueError`` for an unknown layer, or for ``"frame"``/``"legend"`` when the
+    figure holds those of another nomogram (drawn with ``frame=False``/``legend=False``).
+    """
+    ax, ax_rho, ax_d, ax_atm = fig._rocketgram_panels  # type: ignore[attr-defined]
+    top = fig._rocketgram_top  # type: ignore[attr-defined]
+    keys = fig._rocketgram_stamps  # type: ignore[attr-defined]
+    hide: list[Any]
+    if name == "frame":
+        if fig._rocketgram_frame != keys["frame"]:  # type: ignore[attr-defined]
+            raise ValueError("the figure holds the frame of another nomogram")
+        hide = [
+            *ax.lines, *ax.patches, *ax.texts, *ax.collections, *ax.images,
+            *ax.spines.values(), ax.xaxis, top, *fig.texts, *fig.legends,
+        ]
+    elif name == "legend":
+        if fig._rocketgram_legend != keys["legend"]:  # type: ignore[attr-defined]
+            raise ValueError("the figure holds the legend of another nomogram")
+        hide = [fig.patch, ax, ax_rho, ax_d, ax_atm, *fig.texts]
+    elif name == "page":
+        hide = [fig.patch, ax.patch, ax_rho, ax_d, ax_atm, ax.yaxis, *fig.legends]
+    else:
+        raise ValueError(f"unknown layer {name!r}: one of {', '.join(LAYERS)}")
+    shown = [a.get_visible() for a in hide]
+    for a in hide:
+        a.set_visible(False)
+    try:
+        yield
+    finally:
+        for a, v in zip(hide, shown):
+            a.set_visible(v)
 
 
 def flight(result: FlightResult, *, motor: Motor | None = None, fig: Figure | None = None) -> Figure:

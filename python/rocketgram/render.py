@@ -19,6 +19,7 @@ it (label placement more than half of that). Already cut: mathtext
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import re
@@ -238,12 +239,11 @@ def render_pdf(
     title : str, optional
         Heading of the contents page; default names the manufacturers.
     source : str or os.PathLike, optional
-        The results file ``records`` were read from. With it and ``workers > 1`` the motor
-        pages are drawn by that many processes, each reading the file itself, and joined
-        with pypdf (if pypdf is missing, or for fewer than two pages per worker, the pages
-        are drawn here, one after the other).
+        The results file ``records`` were read from. With it and ``workers > 1``, up to
+        ``workers - 1`` more processes, each reading the file itself, draw motor pages
+        beside this one (for at least :data:`MIN_PAGES_PER_PROCESS` pages each).
     workers : int, default 1
-        Processes drawing motor pages (see ``source``).
+        Processes drawing motor pages, this one included (see ``source``).
 
     Returns
     -------
@@ -257,6 +257,8 @@ def render_pdf(
         An item is neither a ``NomogramRecord`` nor a ``Nomogram``.
     OSError
         The PDF or a PNG cannot be written.
+    RuntimeError
+        A drawing process failed or died.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.backends.backend_pdf import PdfPages
@@ -294,26 +296,27 @@ def render_pdf(
     pngs: list[Path] = []
 
     def contents(pdf: Any) -> None:
+        """Draws the contents pages into ``pdf`` (a ``PdfPages`` or a :class:`_Pdf`)."""
         for c in range(n_contents):
             chunk = rows[c * CONTENTS_ROWS : (c + 1) * CONTENTS_ROWS]
             _contents_page(fig, chunk, c + 1, n_contents, title)
-            pdf.savefig(fig)
+            if isinstance(pdf, _Pdf):
+                pdf.page(fig)
+            else:
+                pdf.savefig(fig)
 
-    parallel = (
-        source is not None
-        and workers > 1
-        and len(nomos) >= 2 * workers
-        and all(isinstance(r, NomogramRecord) for r in items)
-        and _have_pypdf()
-    )
     try:
         with _pdf_settings():
-            if parallel:
-                assert source is not None
-                indices = [r.index for r in items if isinstance(r, NomogramRecord)]
-                pngs = _parallel_pages(
-                    Path(source), indices, first_page, contents, Path(temp_name), title,
-                    png_path, dpi, bar, workers,
+            if _have_pypdf():
+                helpers = 0
+                if source is not None and all(isinstance(r, NomogramRecord) for r in items):
+                    helpers = max(0, min(workers, len(nomos) // MIN_PAGES_PER_PROCESS) - 1)
+                indices = [r.index if isinstance(r, NomogramRecord) else i
+                           for i, r in enumerate(items)]
+                jobs = _plan(nomos, indices, first_page, png_path)
+                pngs = _stamped_pdf(
+                    nomos, jobs, contents, fig, Path(temp_name), title, png_path, dpi, bar,
+                    Path(source) if source is not None and helpers else None, helpers,
                 )
             else:
                 with PdfPages(
@@ -355,92 +358,442 @@ def _have_pypdf() -> bool:
     return True
 
 
-def _parallel_pages(
-    source: Path,
-    indices: list[int],
-    first_page: int,
+#: Fewest motor pages per drawing process: a helper process spends about as long starting
+#: (imports, reading the results file) as drawing this many pages.
+MIN_PAGES_PER_PROCESS = 24
+
+
+@dataclass(frozen=True)
+class _Job:
+    """One motor page to draw: its place among the motor pages, the record (index into the
+    results file, or into the nomograms given), the stamps it needs (ids, in stacking
+    order) and those first needed here, to draw too (``(id, layer)``), its PNG name."""
+
+    position: int
+    index: int
+    stamps: tuple[int, ...]
+    new_stamps: tuple[tuple[int, str], ...]
+    png: str | None
+
+
+def _plan(
+    nomos: Sequence[Nomogram], indices: Sequence[int], first_page: int, png_dir: Path | None
+) -> list[_Job]:
+    """The motor pages as jobs: each distinct fixed layer (:func:`rocketgram.plot._layer`,
+    keyed by :func:`rocketgram.plot._stamp_keys`) gets one stamp, drawn with the first
+    page that needs it and stamped under every page that shows it."""
+    from rocketgram import plot
+
+    ids: dict[tuple[str, Any], int] = {}
+    jobs = []
+    for pos, (nomo, index) in enumerate(zip(nomos, indices)):
+        keys = plot._stamp_keys(nomo)
+        stamps = []
+        new = []
+        for layer in plot.LAYERS:
+            if layer not in keys:
+                continue
+            sid = ids.get((layer, keys[layer]))
+            if sid is None:
+                sid = ids[(layer, keys[layer])] = len(ids)
+                new.append((sid, layer))
+            stamps.append(sid)
+        png = png_name(first_page + pos, nomo) if png_dir is not None else None
+        jobs.append(_Job(pos, index, tuple(stamps), tuple(new), png))
+    return jobs
+
+
+class _Part:
+    """Draws motor pages into one PDF file: per job the stamps first needed there (one page
+    each, with only that layer shown), then the page's own layer; records where each is."""
+
+    def __init__(self, path: Path, png_dir: Path | None, dpi: int, fig: Figure | None = None):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        self.path = path
+        self.png_dir = png_dir
+        self.dpi = dpi
+        if fig is None:
+            fig = Figure(figsize=A4_LANDSCAPE)
+            FigureCanvasAgg(fig)
+        self.fig = fig
+        self.pdf = _Pdf(path)
+        self.count = 0
+        #: Motor page position -> page index in this file; stamp id -> page index.
+        self.pages: dict[int, int] = {}
+        self.stamps: dict[int, int] = {}
+
+    def _save(self) -> int:
+        self.pdf.page(self.fig)
+        self.count += 1
+        return self.count - 1
+
+    def draw(self, job: _Job, nomo: Nomogram) -> dict[str, Any]:
+        """Draws one job; returns what the joining step needs to know of it."""
+        from rocketgram import plot
+
+        layers = {layer for _, layer in job.new_stamps}
+        full = self.png_dir is not None
+        plot._draw(nomo, self.fig, frame=full or "frame" in layers,
+                   legend=full or "legend" in layers)
+        made = {}
+        for sid, layer in job.new_stamps:
+            with plot._layer(self.fig, layer):
+                made[sid] = self._save()
+        with plot._layer(self.fig, "page"):
+            page = self._save()
+        self.pages[job.position] = page
+        self.stamps.update(made)
+        png = None
+        if self.png_dir is not None and job.png is not None:
+            png = str(self.png_dir / job.png)
+            self.fig.savefig(png, dpi=self.dpi, format="png")
+        return {"position": job.position, "page": page, "stamps": made, "png": png,
+                "designation": nomo.motor.designation}
+
+    def close(self) -> None:
+        self.pdf.close()
+
+
+def _stamped_pdf(
+    nomos: Sequence[Nomogram],
+    jobs: list[_Job],
     contents: Any,
+    fig: Figure,
     out: Path,
     title: str,
     png_dir: Path | None,
     dpi: int,
     bar: _Progress,
-    workers: int,
+    source: Path | None,
+    helpers: int,
 ) -> list[Path]:
-    """Draws the motor pages in ``workers`` processes, in chunks of consecutive pages, each
-    chunk into its own PDF; then joins the contents and the chunks, in order, into ``out``."""
+    """Draws the motor pages here and in ``helpers`` more processes (reading ``source``),
+    each process into its own PDF file, taking the next job from a shared counter; then
+    joins the contents and the pages, in order, stamping each page's fixed layers under it
+    as form XObjects (:func:`_join`)."""
     import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    import pypdf
-    from matplotlib.backends.backend_pdf import PdfPages
-
-    # Small chunks keep the progress bar moving; each chunk repeats its font subsets.
-    size = max(1, min(16, math.ceil(len(indices) / (4 * workers))))
-    chunks = [indices[i : i + size] for i in range(0, len(indices), size)]
-    parts = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    parts_dir = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    procs: list[Any] = []
     try:
-        contents_pdf = parts / "contents.pdf"
-        with PdfPages(contents_pdf) as pdf:
-            contents(pdf)
-        chunk_pdfs = [parts / f"{k:05d}.pdf" for k in range(len(chunks))]
-        pngs: list[list[Path]] = [[] for _ in chunks]
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            futures = {
-                pool.submit(
-                    _render_chunk, str(source), chunk, first_page + k * size,
-                    str(chunk_pdfs[k]), str(png_dir) if png_dir else None, dpi,
-                ): k
-                for k, chunk in enumerate(chunks)
-            }
-            for done in as_completed(futures):
-                designations, written = done.result()
-                pngs[futures[done]] = [Path(p) for p in written]
-                for d in designations:
-                    bar.step(d)
-        writer = pypdf.PdfWriter()
-        for part in (contents_pdf, *chunk_pdfs):
-            writer.append(str(part))
-        writer.add_metadata({"/Title": title, "/Creator": "rocketgram"})
-        with open(out, "wb") as fh:
-            writer.write(fh)
+        ctx = _mp_context() if helpers else multiprocessing.get_context()
+        counter = ctx.Value("i", 0)
+        messages = ctx.Queue() if helpers else None
+        for h in range(helpers):
+            proc = ctx.Process(
+                target=_helper,
+                args=(h + 1, str(source), str(parts_dir / f"part{h + 1}.pdf"), jobs,
+                      str(png_dir) if png_dir else None, dpi, counter, messages),
+                daemon=True,
+            )
+            proc.start()
+            procs.append(proc)
+        contents_pdf = parts_dir / "contents.pdf"
+        pdf = _Pdf(contents_pdf)
+        contents(pdf)
+        pdf.close()
+        parts = {0: _Part(parts_dir / "part0.pdf", png_dir, dpi, fig)}
+        where: dict[int, tuple[int, int]] = {}
+        stamp_at: dict[int, tuple[int, int]] = {}
+        pngs: dict[int, Path] = {}
+
+        def note(part: int, info: dict[str, Any]) -> None:
+            where[info["position"]] = (part, info["page"])
+            for sid, page in info["stamps"].items():
+                stamp_at[sid] = (part, page)
+            if info["png"]:
+                pngs[info["position"]] = Path(info["png"])
+            bar.step(info["designation"])
+
+        finished = 0
+        paths = {0: parts[0].path}
+
+        def poll(block: bool) -> None:
+            nonlocal finished
+            import queue
+
+            assert messages is not None
+            while True:
+                try:
+                    msg = messages.get(timeout=0.2) if block else messages.get_nowait()
+                except queue.Empty:
+                    dead = [p for p in procs if p.exitcode not in (None, 0)]
+                    if dead:
+                        raise RuntimeError(
+                            f"a page-drawing process died (exit code {dead[0].exitcode})"
+                        ) from None
+                    if block and finished < helpers:
+                        continue
+                    return
+                kind = msg[0]
+                if kind == "page":
+                    note(msg[1], msg[2])
+                elif kind == "done":
+                    finished += 1
+                    paths[msg[1]] = Path(msg[2])
+                    if block and finished == helpers:
+                        return
+                else:
+                    raise RuntimeError(f"drawing the motor pages failed: {msg[2]}")
+
+        while True:
+            with counter.get_lock():
+                i = counter.value
+                counter.value += 1
+            if i >= len(jobs):
+                break
+            note(0, parts[0].draw(jobs[i], nomos[i]))
+            if helpers:
+                poll(block=False)
+        parts[0].close()
+        if helpers:
+            poll(block=True)
+            for proc in procs:
+                proc.join()
+        if len(where) != len(jobs):
+            raise RuntimeError(f"{len(jobs) - len(where)} motor pages were not drawn")
+        _join(contents_pdf, paths, jobs, where, stamp_at, out, title)
+        return [pngs[j.position] for j in jobs if j.position in pngs]
     finally:
-        shutil.rmtree(parts, ignore_errors=True)
-    return [p for chunk in pngs for p in chunk]
+        for proc in procs:
+            if proc.is_alive():
+                proc.terminate()
+                proc.join()
+        shutil.rmtree(parts_dir, ignore_errors=True)
 
 
-#: Per worker process: the open results files and the reused figure.
-_WORKER: dict[str, Any] = {}
+def _mp_context() -> Any:
+    """Helper processes start from a fork server that has imported matplotlib and rocketgram
+    once (where the platform has one), else spawned: never forked from this process, whose
+    threads (the engine's thread pool) a fork would not carry over."""
+    import multiprocessing
+
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        ctx = multiprocessing.get_context("forkserver")
+        ctx.set_forkserver_preload(
+            ["rocketgram.render", "rocketgram.plot", "matplotlib.figure",
+             "matplotlib.backends.backend_pdf", "matplotlib.backends.backend_agg"]
+        )
+        return ctx
+    return multiprocessing.get_context("spawn")
 
 
-def _render_chunk(
-    source: str, indices: list[int], first_page: int, out: str, png_dir: str | None, dpi: int
-) -> tuple[list[str], list[str]]:
-    """Worker: the motor pages of records ``indices`` of ``source`` into the PDF ``out``."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.backends.backend_pdf import PdfPages
-    from matplotlib.figure import Figure
+def _helper(
+    part: int, source: str, out: str, jobs: list[_Job], png_dir: str | None, dpi: int,
+    counter: Any, messages: Any,
+) -> None:
+    """Helper process: draws jobs (the next one from ``counter``) of ``source`` into ``out``
+    and reports each on ``messages``; then ``("done", part, out)``, or ``("error", part,
+    traceback)``."""
+    import traceback
 
-    from rocketgram import plot
+    try:
+        with _pdf_settings():
+            results = open_results(source)
+            drawer = _Part(Path(out), Path(png_dir) if png_dir else None, dpi)
+            while True:
+                with counter.get_lock():
+                    i = counter.value
+                    counter.value += 1
+                if i >= len(jobs):
+                    break
+                job = jobs[i]
+                messages.put(("page", part, drawer.draw(job, results[job.index].nomogram)))
+            drawer.close()
+        messages.put(("done", part, out))
+    except Exception:  # noqa: BLE001 - any failure goes to the parent, which raises it
+        messages.put(("error", part, traceback.format_exc()))
 
-    results = _WORKER.get(source)
-    if results is None:
-        results = _WORKER[source] = open_results(source)
-    fig = _WORKER.get("figure")
-    if fig is None:
-        fig = _WORKER["figure"] = Figure(figsize=A4_LANDSCAPE)
-        FigureCanvasAgg(fig)
-    designations: list[str] = []
-    pngs: list[str] = []
-    with _pdf_settings(), PdfPages(out) as pdf:
-        for j, i in enumerate(indices):
-            nomo = results[i].nomogram
-            plot.nomogram(nomo, fig=fig)
-            pdf.savefig(fig)
-            if png_dir is not None:
-                path = os.path.join(png_dir, png_name(first_page + j, nomo))
-                fig.savefig(path, dpi=dpi, format="png")
-                pngs.append(path)
-            designations.append(nomo.motor.designation)
-    return designations, pngs
+
+def _join(
+    contents_pdf: Path,
+    paths: dict[int, Path],
+    jobs: list[_Job],
+    where: dict[int, tuple[int, int]],
+    stamp_at: dict[int, tuple[int, int]],
+    out: Path,
+    title: str,
+) -> None:
+    """Writes ``out``: the contents, then each motor page with its stamps under it. A stamp
+    is its page's content as a form XObject (with that page's resources), drawn once per
+    page it belongs to by a short content stream put before the page's own."""
+    import pypdf
+    from pypdf.generic import ArrayObject, DecodedStreamObject, DictionaryObject, NameObject
+
+    writer = pypdf.PdfWriter()
+    writer.append(str(contents_pdf))
+    readers = {part: pypdf.PdfReader(str(path)) for part, path in paths.items()}
+    xobjects = {
+        sid: _form_xobject(writer, readers[part].pages[page])
+        for sid, (part, page) in stamp_at.items()
+    }
+    for job in jobs:
+        part, index = where[job.position]
+        page = writer.add_page(readers[part].pages[index])
+        resources = DictionaryObject(_dict(page["/Resources"]))
+        named = DictionaryObject(_dict(resources.get("/XObject", DictionaryObject())))
+        draw = []
+        for sid in job.stamps:
+            name = NameObject(f"/RgStamp{sid}")
+            named[name] = xobjects[sid]
+            draw.append(f"q {name} Do Q")
+        resources[NameObject("/XObject")] = named
+        page[NameObject("/Resources")] = resources
+        prefix = DecodedStreamObject()
+        prefix.set_data((" ".join(draw) + "\n").encode("ascii"))
+        # raw_get: the reference, not the stream (a stream must stay an indirect object).
+        old = page.raw_get("/Contents")
+        own = list(old.get_object()) if isinstance(old.get_object(), ArrayObject) else [old]
+        page[NameObject("/Contents")] = ArrayObject([writer._add_object(prefix), *own])
+    writer.add_metadata({"/Title": title, "/Creator": "rocketgram"})
+    with open(out, "wb") as fh:
+        writer.write(fh)
+
+
+def _dict(obj: Any) -> dict[Any, Any]:
+    """A PDF dictionary, resolved if it is a reference."""
+    return dict(obj.get_object())
+
+
+def _form_xobject(writer: Any, page: Any) -> Any:
+    """A page of another PDF as a form XObject in ``writer`` (its content and resources,
+    its media box as bounding box); returns the indirect reference."""
+    from pypdf.generic import ArrayObject, DecodedStreamObject, FloatObject, NameObject
+
+    contents = page["/Contents"].get_object()
+    streams = list(contents) if isinstance(contents, ArrayObject) else [contents]
+    form = DecodedStreamObject()
+    form.set_data(b"\n".join(s.get_object().get_data() for s in streams))
+    form[NameObject("/Type")] = NameObject("/XObject")
+    form[NameObject("/Subtype")] = NameObject("/Form")
+    form[NameObject("/BBox")] = ArrayObject([FloatObject(v) for v in page.mediabox])
+    form[NameObject("/Resources")] = page["/Resources"].clone(writer)
+    return writer._add_object(form.flate_encode())
+
+
+class _Pdf:
+    """A PDF file written one figure per page, as ``PdfPages.savefig`` would (the PDF
+    backend's renderer, at 72 dpi), but with :func:`_text_renderer`'s renderer: the same
+    pages, with every distinct text laid out once per file."""
+
+    def __init__(self, path: Path) -> None:
+        from matplotlib.backends import backend_pdf
+
+        pdf_file: Any = backend_pdf.PdfFile
+        self.file: Any = pdf_file(str(path))
+        #: Text operators by text, font and options, for this file (see _text_renderer).
+        self.texts: dict[Any, bytes] = {}
+
+    def page(self, fig: Figure) -> None:
+        """Draws ``fig`` as the next page."""
+        from matplotlib.backends import backend_mixed
+
+        mixed: Any = backend_mixed.MixedModeRenderer
+        dpi = fig.dpi
+        fig.dpi = 72  # PDF points per inch, as the PDF backend draws
+        try:
+            width, height = fig.get_size_inches()
+            self.file.newPage(width, height)
+            try:
+                renderer = mixed(
+                    fig, width, height, dpi,
+                    _text_renderer()(self.file, dpi, height, width, self.texts),
+                )
+                fig.draw(renderer)
+                renderer.finalize()
+            finally:
+                self.file.endStream()
+        finally:
+            fig.dpi = dpi
+
+    def close(self) -> None:
+        self.file.finalize()
+        self.file.close()
+
+
+class _Recorder:
+    """Stands in for a PDF file's content stream: keeps what is written."""
+
+    def __init__(self) -> None:
+        self.parts: list[bytes] = []
+
+    def write(self, data: bytes) -> None:
+        self.parts.append(data)
+
+
+@functools.lru_cache(maxsize=1)
+def _text_renderer() -> Any:
+    """matplotlib's PDF renderer with reused text (a class, made on first use so that
+    matplotlib is imported only when drawing).
+
+    - Text metrics are remembered per process by string, font properties and math mode
+      (they depend on nothing else at the PDF backend's fixed 72 dpi).
+    - A plain text (no mathtext, no URL, embedded fonts) is drawn once per file through the
+      backend itself at the origin, unrotated, into a recorder; that operator sequence is
+      then written for every occurrence inside ``q <rotation and position> cm ... Q``, the
+      matrix the backend itself puts before the glyphs. Colour and opacity are set before,
+      as the backend does. The glyphs were registered for the file's font subsets by the
+      first drawing.
+
+    ``tests/python/test_render.py`` checks that pages drawn so keep their text and
+    operators against the backend's own output.
+    """
+    import matplotlib
+    from matplotlib.backends import backend_pdf
+
+    op: Any = backend_pdf.Op
+    base: Any = backend_pdf.RendererPdf
+    metrics: dict[Any, Any] = {}
+
+    class TextRenderer(base):  # type: ignore[misc]
+        def __init__(
+            self, file: Any, image_dpi: float, height: float, width: float,
+            texts: dict[Any, bytes],
+        ) -> None:
+            super().__init__(file, image_dpi, height, width)
+            self._texts = texts
+
+        def get_text_width_height_descent(self, s: str, prop: Any, ismath: Any) -> Any:
+            key = (s, prop.copy(), ismath)
+            found = metrics.get(key)
+            if found is None:
+                found = metrics[key] = super().get_text_width_height_descent(s, prop, ismath)
+            return found
+
+        def draw_text(
+            self, gc: Any, x: float, y: float, s: str, prop: Any, angle: float,
+            ismath: Any = False, mtext: Any = None,
+        ) -> None:
+            if (
+                ismath
+                or gc.get_url() is not None
+                or matplotlib.rcParams["pdf.use14corefonts"]
+                or not hasattr(self.file, "currentstream")
+            ):
+                super().draw_text(gc, x, y, s, prop, angle, ismath, mtext)
+                return
+            features = language = None
+            if mtext is not None:
+                features = getattr(mtext, "get_fontfeatures", lambda: None)()
+                language = getattr(mtext, "get_language", lambda: None)()
+            key = (s, prop.copy(), matplotlib.rcParams["pdf.fonttype"], features, language)
+            # Colour and opacity first, so that the recorded operators hold none.
+            self.check_gc(gc, gc._rgb)
+            body = self._texts.get(key)
+            if body is None:
+                stream, recorder = self.file.currentstream, _Recorder()
+                self.file.currentstream = recorder
+                try:
+                    super().draw_text(gc, 0.0, 0.0, s, prop, 0.0, ismath, mtext)
+                finally:
+                    self.file.currentstream = stream
+                body = self._texts[key] = b"".join(recorder.parts)
+            a = math.radians(angle)
+            cos, sin = math.cos(a), math.sin(a)
+            self.file.output(op.gsave, cos, sin, -sin, cos, x, y, op.concat_matrix)
+            self.file.write(body)
+            self.file.output(op.grestore)
+
+    return TextRenderer
