@@ -477,6 +477,7 @@ def _stamped_pdf(
 
     parts_dir = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     procs: list[Any] = []
+    parts: dict[int, _Part] = {}
     try:
         ctx = _mp_context() if helpers else multiprocessing.get_context()
         counter = ctx.Value("i", 0)
@@ -490,11 +491,10 @@ def _stamped_pdf(
             )
             proc.start()
             procs.append(proc)
-        contents_pdf = parts_dir / "contents.pdf"
-        pdf = _Pdf(contents_pdf)
-        contents(pdf)
-        pdf.close()
-        parts = {0: _Part(parts_dir / "part0.pdf", png_dir, dpi, fig)}
+        # The contents pages open this process's file (one set of font subsets for both).
+        parts[0] = _Part(parts_dir / "part0.pdf", png_dir, dpi, fig)
+        contents(parts[0].pdf)
+        n_contents = parts[0].count = parts[0].pdf.pages
         where: dict[int, tuple[int, int]] = {}
         stamp_at: dict[int, tuple[int, int]] = {}
         pngs: dict[int, Path] = {}
@@ -554,9 +554,11 @@ def _stamped_pdf(
                 proc.join()
         if len(where) != len(jobs):
             raise RuntimeError(f"{len(jobs) - len(where)} motor pages were not drawn")
-        _join(contents_pdf, paths, jobs, where, stamp_at, out, title)
+        _join(n_contents, paths, jobs, where, stamp_at, out, title)
         return [pngs[j.position] for j in jobs if j.position in pngs]
     finally:
+        for part in parts.values():
+            part.pdf.close(complete=False)
         for proc in procs:
             if proc.is_alive():
                 proc.terminate()
@@ -608,7 +610,7 @@ def _helper(
 
 
 def _join(
-    contents_pdf: Path,
+    n_contents: int,
     paths: dict[int, Path],
     jobs: list[_Job],
     where: dict[int, tuple[int, int]],
@@ -616,15 +618,17 @@ def _join(
     out: Path,
     title: str,
 ) -> None:
-    """Writes ``out``: the contents, then each motor page with its stamps under it. A stamp
-    is its page's content as a form XObject (with that page's resources), drawn once per
-    page it belongs to by a short content stream put before the page's own."""
+    """Writes ``out``: the contents (the first ``n_contents`` pages of part 0), then each
+    motor page with its stamps under it. A stamp is its page's content as a form XObject
+    (with that page's resources), drawn on every page it belongs to by a short content
+    stream put before the page's own."""
     import pypdf
     from pypdf.generic import ArrayObject, DecodedStreamObject, DictionaryObject, NameObject
 
     writer = pypdf.PdfWriter()
-    writer.append(str(contents_pdf))
     readers = {part: pypdf.PdfReader(str(path)) for part, path in paths.items()}
+    for index in range(n_contents):
+        writer.add_page(readers[0].pages[index])
     xobjects = {
         sid: _form_xobject(writer, readers[part].pages[page])
         for sid, (part, page) in stamp_at.items()
@@ -683,6 +687,7 @@ class _Pdf:
 
         pdf_file: Any = backend_pdf.PdfFile
         self.file: Any = pdf_file(str(path))
+        self.pages = 0
         #: Text operators by text, font and options, for this file (see _text_renderer).
         self.texts: dict[Any, bytes] = {}
 
@@ -705,12 +710,18 @@ class _Pdf:
                 renderer.finalize()
             finally:
                 self.file.endStream()
+                self.pages += 1
         finally:
             fig.dpi = dpi
 
-    def close(self) -> None:
-        self.file.finalize()
+    def close(self, *, complete: bool = True) -> None:
+        """Finishes the file (``complete=False``: only closes it, after a failure)."""
+        if self.file is None:
+            return
+        if complete:
+            self.file.finalize()
         self.file.close()
+        self.file = None
 
 
 class _Recorder:
