@@ -3,18 +3,27 @@
 :func:`render_pdf` is what ``python -m rocketgram render`` runs; it takes the records of
 :func:`rocketgram.open_results` or nomograms from :func:`rocketgram.nomogram` alike. It needs
 matplotlib (the ``plot`` extra) but not pyplot: the pages are drawn on one reused
-``Figure`` and saved with the PDF and Agg backends directly.
+``Figure`` per process.
 
-With ``source`` and ``workers``, worker processes draw the motor pages and pypdf joins them
-(``--jobs`` on the command line; every core by default).
+How a catalogue PDF is written (with pypdf; without it, every page is drawn whole with
+matplotlib's ``PdfPages``):
 
-Time: the 307 AeroTech pages took about 82 s of CPU drawn one after the other (0.27 s a page),
-before light compression and TrueType fonts cut 25-30 % more. By profile, 55 % is saving the page (half of that matplotlib's
-PDF text output, about 100 texts a page, most of the rest axes and ticks) and 45 % building
-it (label placement more than half of that). Already cut: mathtext
-(re-parsed on every page, since each PDF renderer has its own parser cache), tick creation
-(the panels are reused from page to page), automatic title and axis-label placement,
-``add_patch``'s data-limit scan of every Bézier segment, one ``contourf`` per delay band.
+- A nomogram page is three layers (:func:`rocketgram.plot._layer`): the frame (background,
+  drag panels, ``K`` axis), the legend, and the page's own content. Frames and legends
+  repeat from motor to motor (the AeroTech folder has 9 and 10 distinct ones,
+  :func:`rocketgram.plot._stamp_keys`), so each is drawn once, with the first page that
+  shows it, and put under every page that shows it as a form XObject ("stamp").
+- Each process writes one PDF file; ``source`` and ``workers`` add helper processes that
+  read the results file themselves and take the next page from a shared counter, as this
+  process does. pypdf then joins the contents and the motor pages in order, each with its
+  stamps.
+- The PDF renderer (:func:`_text_renderer`) lays each distinct text out once per file and
+  remembers text metrics: on a catalogue page most texts (tick labels, level labels,
+  units) recur.
+
+The result shows what matplotlib's own PDF output shows, page for page
+(``tests/python/test_render.py``); the timings are in ``benches/README.md``
+(``benches/render.py``).
 """
 
 from __future__ import annotations
