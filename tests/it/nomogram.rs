@@ -5,8 +5,8 @@
 #![allow(clippy::unwrap_used)]
 
 use rocketgram_core::nomogram::{
-    FLAG_LOW_THRUST_TO_WEIGHT, FLAG_NO_LIFTOFF, LevelLine, Nomogram, NomogramOptions, Quantity,
-    nomogram,
+    FLAG_HIGH_MACH, FLAG_LOW_THRUST_TO_WEIGHT, FLAG_NO_LIFTOFF, LevelLine, MAX_CREDIBLE_MACH,
+    MIN_THRUST_TO_WEIGHT, Nomogram, NomogramOptions, Quantity, nomogram,
 };
 use rocketgram_core::{FlightConfig, FlightModel, FlightStatus, ImpulseClass, LaunchSite, Motor};
 use rocketgram_io::catalog::{Catalog, Filter};
@@ -28,6 +28,8 @@ fn quantity_at(model: &FlightModel, q: Quantity, mass: f64, k: f64) -> f64 {
         Quantity::Apogee => a.h_s,
         Quantity::ApexTime => a.t_s,
         Quantity::CoastTime => a.t_s - a.t_b,
+        Quantity::MaxMach => a.max_mach,
+        Quantity::ThrustToWeight => a.thrust_to_weight,
     }
 }
 
@@ -104,6 +106,59 @@ fn motors_spanning_classes(cat: &Catalog) -> Vec<Motor> {
         .collect()
 }
 
+/// The limit lines: thrust-to-weight 5 is the vertical line `m = F_avg / (5 g)` (closed form),
+/// the Mach 0.8 line lies on the true max-Mach surface, and the grid flags lie on the side of
+/// the line the flag says.
+fn check_limit_lines(fm: &FlightModel, n: &Nomogram, what: &str) {
+    let s = &n.surfaces;
+    let ttw_line = n
+        .limit_lines
+        .iter()
+        .find(|l| l.quantity == Quantity::ThrustToWeight)
+        .expect("a thrust-to-weight line");
+    assert_eq!(ttw_line.target, MIN_THRUST_TO_WEIGHT);
+    // F_avg / (m g) = 5 at the mass where the model's own ratio is 5 (g at the site).
+    let m5 = s.mass.min * fm.thrust_to_weight(s.mass.min) / MIN_THRUST_TO_WEIGHT;
+    let inside = (s.mass.min..=s.mass.max).contains(&m5);
+    assert_eq!(!ttw_line.pieces.is_empty(), inside, "{what}: m5 = {m5}");
+    for p in &ttw_line.pieces {
+        for &[mass, _] in &p.support {
+            assert!(((mass - m5) / m5).abs() < 1e-9, "{what}: {mass} vs {m5}");
+        }
+    }
+    let mach = n
+        .limit_lines
+        .iter()
+        .find(|l| l.quantity == Quantity::MaxMach)
+        .expect("a Mach line");
+    assert_eq!(mach.target, MAX_CREDIBLE_MACH);
+    check_line(fm, mach, what);
+    // Flagged grid points: above the Mach line where the max-Mach grid says so.
+    for (i, &f) in s.flags.iter().enumerate() {
+        if f & FLAG_NO_LIFTOFF == 0 {
+            assert_eq!(
+                f & FLAG_HIGH_MACH != 0,
+                s.max_mach[i] > MAX_CREDIBLE_MACH,
+                "{what}"
+            );
+        }
+    }
+}
+
+#[test]
+fn heaviest_liftoff_mass_separates_liftoff_from_none() {
+    let cat = Catalog::open(&shared_catalog()).unwrap();
+    for m in motors_spanning_classes(&cat) {
+        let fm = model(&m);
+        let limit = fm.heaviest_liftoff_mass_kg();
+        assert!(limit > m.loaded_mass_kg, "{}", m.designation);
+        let below = fm.apex(limit * (1.0 - 1e-9), 0.0).unwrap();
+        let above = fm.apex(limit * (1.0 + 1e-9), 0.0).unwrap();
+        assert_ne!(below.status, FlightStatus::NoLiftoff, "{}", m.designation);
+        assert_eq!(above.status, FlightStatus::NoLiftoff, "{}", m.designation);
+    }
+}
+
 #[test]
 fn every_line_of_motors_a_to_o_sits_on_the_true_surface() {
     let cat = Catalog::open(&shared_catalog()).unwrap();
@@ -143,6 +198,7 @@ fn every_line_of_motors_a_to_o_sits_on_the_true_surface() {
             }
             assert!((d.early_edge.target - (d.delay_s - d.tolerance_s)).abs() < 1e-12);
         }
+        check_limit_lines(&fm, &n, &what);
     }
     eprintln!(
         "{} motors, {lines} apogee/time lines, worst spline deviation {worst:.2e}",

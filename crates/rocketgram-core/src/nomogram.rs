@@ -113,6 +113,10 @@ pub struct Surfaces {
     pub coast_time_s: Vec<f64>,
     /// `FLAG_*` bits per grid point, same layout.
     pub flags: Vec<u8>,
+    /// Largest Mach number of the flight, same layout (0 where the rocket does not fly).
+    /// Files of schema version 1 and 2 lack it: empty then.
+    #[serde(default)]
+    pub max_mach: Vec<f64>,
 }
 
 fn flags_of(apex: &Apex) -> u8 {
@@ -162,6 +166,7 @@ pub fn surfaces(model: &FlightModel, mass: Axis, k: Axis) -> Result<Surfaces> {
         apex_time_s: Vec::with_capacity(n),
         coast_time_s: Vec::with_capacity(n),
         flags: Vec::with_capacity(n),
+        max_mach: Vec::with_capacity(n),
     };
     for row in rows {
         for apex in row? {
@@ -171,6 +176,7 @@ pub fn surfaces(model: &FlightModel, mass: Axis, k: Axis) -> Result<Surfaces> {
             out.coast_time_s
                 .push(if flies { apex.t_s - apex.t_b } else { 0.0 });
             out.flags.push(flags_of(&apex));
+            out.max_mach.push(if flies { apex.max_mach } else { 0.0 });
         }
     }
     Ok(out)
@@ -187,28 +193,50 @@ pub enum Quantity {
     ApexTime,
     /// `t_S - t_B`, s: the ideal ejection delay.
     CoastTime,
+    /// The largest Mach number of the flight.
+    MaxMach,
+    /// Liftoff thrust-to-weight `F_avg / (m g)`.
+    ThrustToWeight,
 }
 
 crate::named_enum!(Quantity, "quantity", [
     Apogee => "apogee": "apogee height h_S, m",
     ApexTime => "apex_time": "time to apogee t_S from ignition, s",
     CoastTime => "coast_time": "coast time t_S - t_B (the ideal ejection delay), s",
+    MaxMach => "max_mach": "largest Mach number of the flight",
+    ThrustToWeight => "thrust_to_weight": "liftoff thrust-to-weight F_avg / (m g)",
 ]);
 
 impl Quantity {
+    /// The SI unit of the quantity's values (`""` for the dimensionless ones).
+    #[must_use]
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::Apogee => "m",
+            Self::ApexTime | Self::CoastTime => "s",
+            Self::MaxMach | Self::ThrustToWeight => "",
+        }
+    }
+
     fn of(self, apex: &Apex) -> f64 {
         match self {
             Self::Apogee => apex.h_s,
             Self::ApexTime => apex.t_s,
             Self::CoastTime => apex.t_s - apex.t_b,
+            Self::MaxMach => apex.max_mach,
+            Self::ThrustToWeight => apex.thrust_to_weight,
         }
     }
 
-    fn grid(self, s: &Surfaces) -> &[f64] {
+    /// The grid of a quantity the surfaces store (thrust-to-weight is not stored: it follows
+    /// from the mass alone).
+    fn grid(self, s: &Surfaces) -> Option<&[f64]> {
         match self {
-            Self::Apogee => &s.apogee_m,
-            Self::ApexTime => &s.apex_time_s,
-            Self::CoastTime => &s.coast_time_s,
+            Self::Apogee => Some(&s.apogee_m),
+            Self::ApexTime => Some(&s.apex_time_s),
+            Self::CoastTime => Some(&s.coast_time_s),
+            Self::MaxMach => Some(&s.max_mach),
+            Self::ThrustToWeight => None,
         }
     }
 }
@@ -295,6 +323,16 @@ pub struct Nomogram {
     pub best_mass_apogee: BestMass,
     /// Best mass for time to apogee.
     pub best_mass_apex_time: BestMass,
+    /// The boundaries of the flagged regions, where they cross the chart: liftoff
+    /// thrust-to-weight = [`MIN_THRUST_TO_WEIGHT`] (heavier rockets are below it) and maximum
+    /// Mach number = [`MAX_CREDIBLE_MACH`] (lighter, less draggy rockets are above it).
+    /// Empty in files of schema versions 1 and 2.
+    #[serde(default)]
+    pub limit_lines: Vec<LevelLine>,
+    /// The heaviest liftoff mass that lifts off ([`FlightModel::heaviest_liftoff_mass_kg`]),
+    /// kg: heavier rockets stay on the pad. `None` in files of schema versions 1 and 2.
+    #[serde(default)]
+    pub heaviest_liftoff_mass_kg: Option<f64>,
 }
 
 /// Chart-coordinate evaluation of one quantity.
@@ -314,16 +352,28 @@ impl Chart<'_> {
             .filter(|a| a.status == FlightStatus::Apex)
     }
 
-    fn line(
-        &self,
-        surfaces: &Surfaces,
-        quantity: Quantity,
-        target: f64,
-        trace: &TraceOptions,
-    ) -> Result<LevelLine> {
-        // Grid points where the rocket does not fly are not part of any level line.
-        let values: Vec<f64> = quantity
-            .grid(surfaces)
+    /// `quantity` at plot point `(u, v)` on the true surface (`None` where the rocket does not
+    /// fly; thrust-to-weight is defined everywhere and needs no flight).
+    fn value_at(&self, quantity: Quantity, u: f64, v: f64) -> Option<f64> {
+        match quantity {
+            Quantity::ThrustToWeight => {
+                let m = self.mass.from_plot(u.clamp(0.0, 1.0));
+                Some(self.model.thrust_to_weight(m))
+            }
+            _ => self.apex_at(u, v).map(|a| quantity.of(&a)),
+        }
+    }
+
+    /// The grid values of `quantity` for the tracer: NaN where the rocket does not fly (those
+    /// points are not part of any level line of a flight quantity).
+    fn grid_values(&self, surfaces: &Surfaces, quantity: Quantity) -> Vec<f64> {
+        let Some(stored) = quantity.grid(surfaces) else {
+            let nx = self.mass.points;
+            return (0..nx * self.k.points)
+                .map(|n| self.model.thrust_to_weight(self.mass.value(n % nx)))
+                .collect();
+        };
+        stored
             .iter()
             .zip(&surfaces.flags)
             .map(|(&v, &f)| {
@@ -333,13 +383,23 @@ impl Chart<'_> {
                     f64::NAN
                 }
             })
-            .collect();
+            .collect()
+    }
+
+    fn line(
+        &self,
+        surfaces: &Surfaces,
+        quantity: Quantity,
+        target: f64,
+        trace: &TraceOptions,
+    ) -> Result<LevelLine> {
+        let values = self.grid_values(surfaces, quantity);
         let grid = GridValues {
             nx: self.mass.points,
             ny: self.k.points,
             values: &values,
         };
-        let f = |u: f64, v: f64| self.apex_at(u, v).map(|a| quantity.of(&a));
+        let f = |u: f64, v: f64| self.value_at(quantity, u, v);
         let pieces = trace_level(&f, &grid, target, trace)?
             .into_iter()
             .map(|p| {
@@ -407,7 +467,14 @@ impl Chart<'_> {
 
     fn best_mass(&self, surfaces: &Surfaces, quantity: Quantity) -> BestMass {
         let nx = self.mass.points;
-        let grid = quantity.grid(surfaces);
+        let empty = BestMass {
+            k_kg_m: Vec::new(),
+            mass_kg: Vec::new(),
+            value: Vec::new(),
+        };
+        let Some(grid) = quantity.grid(surfaces) else {
+            return empty;
+        };
         let found: Vec<Option<(f64, f64, f64)>> = (0..self.k.points)
             .into_par_iter()
             .map(|j| {
@@ -432,11 +499,7 @@ impl Chart<'_> {
                 Some((self.k.value(j), m, value))
             })
             .collect();
-        let mut out = BestMass {
-            k_kg_m: Vec::new(),
-            mass_kg: Vec::new(),
-            value: Vec::new(),
-        };
+        let mut out = empty;
         for (k, m, v) in found.into_iter().flatten() {
             out.k_kg_m.push(k);
             out.mass_kg.push(m);
@@ -510,10 +573,15 @@ pub fn nomogram(motor: &Motor, model: &FlightModel, options: &NomogramOptions) -
     );
     let tol = options.delay_tolerance_s;
     let delays = &motor.delays.seconds;
-    // All lines in one parallel pass: apogee, then apex time, then (centre, early, late) per delay.
-    let requests: Vec<(Quantity, f64)> = apogee_targets
-        .iter()
-        .map(|&t| (Quantity::Apogee, t))
+    let limits = [
+        (Quantity::ThrustToWeight, MIN_THRUST_TO_WEIGHT),
+        (Quantity::MaxMach, MAX_CREDIBLE_MACH),
+    ];
+    // All lines in one parallel pass: the limits, apogee, apex time, then (centre, early, late)
+    // per delay.
+    let requests: Vec<(Quantity, f64)> = limits
+        .into_iter()
+        .chain(apogee_targets.iter().map(|&t| (Quantity::Apogee, t)))
         .chain(time_targets.iter().map(|&t| (Quantity::ApexTime, t)))
         .chain(
             delays
@@ -536,9 +604,10 @@ pub fn nomogram(motor: &Motor, model: &FlightModel, options: &NomogramOptions) -
             }
         })
         .collect::<Result<_>>()?;
-    let delay_part = lines.split_off(apogee_targets.len() + time_targets.len());
-    let apex_time_lines = lines.split_off(apogee_targets.len());
-    let apogee_lines = lines;
+    let delay_part = lines.split_off(limits.len() + apogee_targets.len() + time_targets.len());
+    let apex_time_lines = lines.split_off(limits.len() + apogee_targets.len());
+    let apogee_lines = lines.split_off(limits.len());
+    let limit_lines = lines;
     let delay_lines = delays
         .iter()
         .zip(delay_part.chunks_exact(3))
@@ -556,6 +625,8 @@ pub fn nomogram(motor: &Motor, model: &FlightModel, options: &NomogramOptions) -
         apogee_lines,
         apex_time_lines,
         delay_lines,
+        limit_lines,
+        heaviest_liftoff_mass_kg: Some(model.heaviest_liftoff_mass_kg()),
         surfaces,
     })
 }

@@ -168,18 +168,11 @@ impl PyLinePiece {
 }
 
 fn quantity_name(q: Quantity) -> &'static str {
-    match q {
-        Quantity::Apogee => "apogee",
-        Quantity::ApexTime => "apex_time",
-        Quantity::CoastTime => "coast_time",
-    }
+    rocketgram_core::Named::name(q)
 }
 
 fn quantity_unit(q: Quantity) -> &'static str {
-    match q {
-        Quantity::Apogee => "m",
-        Quantity::ApexTime | Quantity::CoastTime => "s",
-    }
+    q.unit()
 }
 
 /// A level line ``quantity = target`` (no pieces when the target is out of reach).

@@ -380,8 +380,37 @@ impl FlightModel {
         })
     }
 
-    pub(super) fn thrust_to_weight(&self, m: f64) -> f64 {
+    /// Liftoff thrust-to-weight `F_avg / (m g(site))` of a rocket of liftoff mass `m` (kg).
+    #[must_use]
+    pub fn thrust_to_weight(&self, m: f64) -> f64 {
         self.average_thrust_n / (m * self.gravity.at(self.site_altitude_m))
+    }
+
+    /// The heaviest liftoff mass that lifts off, kg: thrust exceeds weight at some time `t`
+    /// exactly when `m < F(t) / g + (m_p / I_tot) I(t)`, whose largest value over the curve this
+    /// is (on each linear segment a quadratic in `t`: its ends or its vertex). Heavier rockets
+    /// have the status [`FlightStatus::NoLiftoff`] (test
+    /// `heaviest_liftoff_mass_separates_liftoff_from_none`).
+    #[must_use]
+    pub fn heaviest_liftoff_mass_kg(&self) -> f64 {
+        let g = self.gravity.at(self.site_altitude_m);
+        let c = self.mass_per_impulse;
+        let mut best = 0.0_f64;
+        for s in &self.segments {
+            let at = |tau: f64| {
+                let (f, i) = s.thrust_impulse(tau);
+                f / g + c * i
+            };
+            best = best.max(at(0.0)).max(at(s.dt));
+            // d/dtau = slope / g + c F(tau): zero inside the segment only where F falls.
+            if s.slope < 0.0 && c > 0.0 {
+                let vertex = -(s.slope / g + c * s.f0) / (c * s.slope);
+                if vertex > 0.0 && vertex < s.dt {
+                    best = best.max(at(vertex));
+                }
+            }
+        }
+        best
     }
 
     fn fm_apex(&self, m: f64, k: f64) -> Apex {
