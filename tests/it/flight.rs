@@ -1,63 +1,23 @@
 //! The flight engine against independent sources: the closed form, the vacuum solution, the
-//! published U.S. Standard Atmosphere 1976 table, and the adaptive reference integrator of
-//! `reference.rs` on synthetic curves and on real catalogue motors of every class A–O.
+//! published U.S. Standard Atmosphere 1976 table, and the adaptive reference integrator of the
+//! kit (`rocketgram_tests::reference`) on its rocket sets (`rocketgram_tests::cases`): synthetic
+//! curves, real catalogue motors of every class A–O and light fast rockets.
 
 use proptest::prelude::*;
 use rocketgram_core::atmosphere::StandardAtmosphere;
 use rocketgram_core::closed_form;
 use rocketgram_core::{
-    Apex, Delays, Drag, DragShape, Error, FlightConfig, FlightModel, FlightStatus, FlightWarning,
-    Gravity, GravityModel, LaunchSite, Model, Motor, Rocket, Steps, ThrustCurve,
+    Apex, Drag, DragShape, Error, FlightConfig, FlightModel, FlightStatus, FlightWarning, Gravity,
+    GravityModel, LaunchSite, Model, Motor, Rocket, Steps, ThrustCurve,
 };
-
-use crate::reference::{RefAir, RefProblem, solve};
-
-/// A motor from hand-written points.
-pub fn motor(points: &[(f64, f64)], propellant_kg: f64, loaded_kg: f64, delays: &[f64]) -> Motor {
-    Motor {
-        designation: "TEST".to_owned(),
-        manufacturer: "Test".to_owned(),
-        diameter_m: 0.038,
-        length_m: 0.3,
-        propellant_mass_kg: propellant_kg,
-        loaded_mass_kg: loaded_kg,
-        delays: Delays {
-            seconds: delays.to_vec(),
-            plugged: false,
-        },
-        curve: ThrustCurve::new(points).expect("valid test curve"),
-        mass_curve: None,
-    }
-}
-
-/// A hand-drawn 38 mm J-class curve with an ignition spike and a long tail (J350W-like shape;
-/// not the catalogue data).
-pub fn synthetic_j() -> Motor {
-    motor(
-        &[
-            (0.0, 0.0),
-            (0.04, 700.0),
-            (0.4, 515.0),
-            (0.8, 415.0),
-            (1.2, 345.0),
-            (1.4, 300.0),
-            (1.5, 180.0),
-            (1.7, 80.0),
-            (1.9, 25.0),
-            (2.0, 0.0),
-        ],
-        0.376,
-        0.651,
-        &[6.0, 10.0, 14.0],
-    )
-}
+use rocketgram_tests::accuracy::{rel, worst_errors};
+use rocketgram_tests::cases;
+use rocketgram_tests::catalog;
+use rocketgram_tests::motors::{motor, sinking_spike, synthetic_j};
+use rocketgram_tests::reference::{RefAir, RefProblem, solve};
 
 fn model(m: &Motor, site: &LaunchSite, config: &FlightConfig) -> FlightModel {
     FlightModel::new(m, site, config).expect("valid flight model")
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a / b - 1.0).abs()
 }
 
 #[test]
@@ -177,105 +137,12 @@ fn us76_matches_the_published_table() {
     }
 }
 
-/// The reference problem of a motor, rocket and configuration.
-pub fn ref_problem(m: &Motor, mass: f64, k: f64, site_m: f64, config: &FlightConfig) -> RefProblem {
-    let c = &m.curve;
-    RefProblem {
-        points: c
-            .times_s()
-            .iter()
-            .copied()
-            .zip(c.thrusts_n().iter().copied())
-            .collect(),
-        propellant_kg: m.propellant_mass_kg,
-        mass_kg: mass,
-        k,
-        site_m,
-        g0: config.gravity.g0_m_s2,
-        air: match config.model {
-            Model::Atmosphere => RefAir::Standard,
-            _ => RefAir::Constant,
-        },
-        shape: config.drag_shape.as_ref().map(|s| s.points().collect()),
-        coast_mass_kg: None,
-    }
-}
-
-/// Worst relative errors `(h_S, t_S)` of the engine against the reference over cases.
-pub fn worst_errors(cases: &[(Motor, f64, f64, f64)], config: &FlightConfig) -> (f64, f64) {
-    let (mut eh, mut et) = (0.0_f64, 0.0_f64);
-    for (m, mass, k, site_m) in cases {
-        let site = LaunchSite {
-            altitude_m: *site_m,
-            temperature_offset_k: 0.0,
-        };
-        let a = model(m, &site, config).apex(*mass, *k).expect("apex");
-        let r = solve(&ref_problem(m, *mass, *k, *site_m, config));
-        match r {
-            None => assert_ne!(a.status, FlightStatus::Apex, "{}", m.designation),
-            Some(r) => {
-                assert_eq!(
-                    a.status,
-                    FlightStatus::Apex,
-                    "{} m={mass} K={k}",
-                    m.designation
-                );
-                assert!((a.t_0 - r.t_0).abs() < 1e-12, "t_0 {} vs {}", a.t_0, r.t_0);
-                eh = eh.max(rel(a.h_s, r.h_s));
-                et = et.max(rel(a.t_s, r.t_s));
-            }
-        }
-    }
-    (eh, et)
-}
-
-fn synthetic_cases() -> Vec<(Motor, f64, f64, f64)> {
-    let j = synthetic_j();
-    let mut cases = Vec::new();
-    for (mass, k, site) in [
-        (0.9, 0.0, 0.0),
-        (1.5, 1e-3, 0.0),
-        (3.0, 5e-3, 1500.0),
-        (6.0, 0.02, 0.0),
-        (14.0, 0.01, 0.0),
-    ] {
-        cases.push((j.clone(), mass, k, site));
-    }
-    // A slow ramp: liftoff well inside the first segment, with propellant mass.
-    let ramp = motor(
-        &[(0.0, 0.0), (0.5, 30.0), (3.0, 10.0), (3.2, 0.0)],
-        0.03,
-        0.06,
-        &[],
-    );
-    cases.push((ramp.clone(), 0.3, 2e-4, 0.0));
-    cases.push((ramp, 1.2, 1e-3, 0.0));
-    // Two pulses with 2 s without thrust between them: the gap gets burn steps too.
-    let two_pulse = motor(
-        &[
-            (0.0, 0.0),
-            (0.05, 60.0),
-            (1.0, 40.0),
-            (1.05, 0.0),
-            (3.0, 0.0),
-            (3.05, 50.0),
-            (4.0, 30.0),
-            (4.05, 0.0),
-        ],
-        0.06,
-        0.12,
-        &[],
-    );
-    cases.push((two_pulse.clone(), 0.6, 1e-3, 0.0));
-    cases.push((two_pulse, 1.5, 4e-3, 0.0));
-    cases
-}
-
 #[test]
 fn curve_and_atmosphere_match_the_reference_on_synthetic_curves() {
     for m in [Model::Curve, Model::Atmosphere] {
-        let (eh, et) = worst_errors(&synthetic_cases(), &FlightConfig::new(m));
-        assert!(eh < 1e-7 && et < 1e-7, "{m:?}: h_S {eh:e}, t_S {et:e}");
+        let w = worst_errors(&cases::synthetic(), &FlightConfig::new(m)).unwrap();
+        assert_eq!(w.flown, 9);
+        assert!(w.below(1e-7), "{m:?}: {w}");
     }
 }
 
@@ -285,43 +152,32 @@ fn drag_shape_matches_the_reference() {
     // m and K), so RK4 loses order on the steps that cross one: the default n gives ~1e-4, not
     // 1e-7 (measured: curve 5.2e-5 at n, 1.3e-6 at 8n; atmosphere 1.7e-5 -> 1.5e-6; irregular
     // because the kink positions move relative to the steps). Check both levels (>= 5x at 8n).
-    let shape =
-        DragShape::new(&[(0.0, 1.0), (0.6, 1.0), (0.9, 1.6), (1.1, 2.0), (2.0, 1.5)]).unwrap();
-    let fast = motor(
-        &[(0.0, 0.0), (0.02, 900.0), (0.8, 700.0), (0.9, 0.0)],
-        0.3,
-        0.6,
-        &[],
-    );
-    let cases = vec![(fast.clone(), 0.9, 1e-3, 0.0), (fast, 1.5, 4e-3, 0.0)];
+    let cases = cases::transonic();
     for m in [Model::Curve, Model::Atmosphere] {
         let config = FlightConfig {
-            drag_shape: Some(shape.clone()),
+            drag_shape: Some(cases::transonic_shape()),
             ..FlightConfig::new(m)
         };
-        let a = model(&cases[0].0, &LaunchSite::default(), &config)
-            .apex(0.9, 1e-3)
+        let a = cases[0]
+            .flight_model(&config)
+            .unwrap()
+            .apex(cases[0].mass_kg, cases[0].k_kg_m)
             .unwrap();
         assert!(
             a.max_mach > 1.0,
             "the case must cross the table: {}",
             a.max_mach
         );
-        let (eh, et) = worst_errors(&cases, &config);
-        assert!(eh < 2e-4 && et < 2e-4, "{m:?}: h_S {eh:e}, t_S {et:e}");
-        let d = Steps::default();
+        let w = worst_errors(&cases, &config).unwrap();
+        assert!(w.below(2e-4), "{m:?}: {w}");
         let finer = FlightConfig {
-            steps: Steps {
-                per_segment: 8 * d.per_segment,
-                burn_min: 8 * d.burn_min,
-                coast: 8 * d.coast,
-            },
+            steps: rocketgram_tests::accuracy::scaled(Steps::default(), 8),
             ..config
         };
-        let (eh8, et8) = worst_errors(&cases, &finer);
+        let w8 = worst_errors(&cases, &finer).unwrap();
         assert!(
-            eh8 < eh / 5.0 && et8 < et / 5.0,
-            "{m:?}: {eh:e} -> {eh8:e}, {et:e} -> {et8:e}"
+            w8.h_s < w.h_s / 5.0 && w8.t_s < w.t_s / 5.0,
+            "{m:?}: {w} -> {w8}"
         );
     }
 }
@@ -337,19 +193,7 @@ fn statuses_no_liftoff_and_sinking_are_results_not_errors() {
         assert_eq!((a.h_s, a.t_s, a.v_b), (0.0, 0.0, 0.0));
     }
     // A spike lifts it, then a long sustain below weight lets it fall back while burning.
-    let sink = motor(
-        &[
-            (0.0, 0.0),
-            (0.05, 100.0),
-            (0.1, 100.0),
-            (0.15, 1.0),
-            (5.0, 1.0),
-            (5.01, 0.0),
-        ],
-        0.01,
-        0.05,
-        &[],
-    );
+    let sink = sinking_spike();
     for m in [Model::Curve, Model::Atmosphere] {
         let fm = model(&sink, &LaunchSite::default(), &FlightConfig::new(m));
         let a = fm.apex(1.0, 1e-3).unwrap();
@@ -666,101 +510,29 @@ proptest! {
     }
 }
 
-/// Real catalogue motors, four per impulse class A..O spread over the sorted file list
-/// (fewer where a class has fewer usable files).
-fn catalogue_motors() -> &'static [Motor] {
-    static MOTORS: std::sync::OnceLock<Vec<Motor>> = std::sync::OnceLock::new();
-    MOTORS.get_or_init(|| {
-        let mut files: Vec<std::path::PathBuf> = std::fs::read_dir(crate::shared_catalog())
-            .expect("catalogue folder")
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.is_dir())
-            .flat_map(|d| {
-                std::fs::read_dir(d)
-                    .expect("manufacturer folder")
-                    .filter_map(|e| e.ok().map(|e| e.path()))
-            })
-            .filter(|p| matches!(p.extension().and_then(|e| e.to_str()), Some("eng" | "rse")))
-            .collect();
-        files.sort();
-        let mut by_class: std::collections::BTreeMap<String, Vec<Motor>> = Default::default();
-        for path in files {
-            let Ok(file) = rocketgram_io::read_motor_file(&path) else {
-                continue;
-            };
-            let m = file.to_motor(&file.name, &file.manufacturer);
-            if m.validate().is_err() || m.loaded_mass_kg <= m.propellant_mass_kg {
-                continue;
-            }
-            by_class
-                .entry(m.curve.impulse_class().to_string())
-                .or_default()
-                .push(m);
-        }
-        let mut out = Vec::new();
-        for class in "ABCDEFGHIJKLMNO".chars() {
-            let list = by_class.get(&class.to_string()).map_or(&[][..], |v| &v[..]);
-            assert!(!list.is_empty(), "no catalogue motor of class {class}");
-            let take = list.len().min(4);
-            out.extend((0..take).map(|j| list[j * list.len() / take].clone()));
-        }
-        out
-    })
-}
-
-/// Two rockets per catalogue motor: `F_avg/(m g) = 8`, 1.25 motor diameters, `c_w = 0.5` at
-/// sea level; and `F_avg/(m g) = 5`, 2 diameters, `c_w = 0.75` at 1400 m.
-fn catalogue_cases() -> Vec<(Motor, f64, f64, f64)> {
-    let mut cases = Vec::new();
-    for m in catalogue_motors() {
-        for (ttw, dia, c_w, site_m) in [(8.0, 1.25, 0.5, 0.0), (5.0, 2.0, 0.75, 1400.0)] {
-            let mass = (m.curve.average_thrust_n() / (ttw * 9.80665)).max(1.3 * m.loaded_mass_kg);
-            let rho = StandardAtmosphere::standard().density(site_m);
-            let d = dia * m.diameter_m;
-            cases.push((
-                m.clone(),
-                mass,
-                rho * std::f64::consts::PI * d * d / 4.0 * c_w,
-                site_m,
-            ));
-        }
-    }
-    cases
-}
-
+/// The class set (`rocketgram_tests::cases::class_set`: 120 rockets on 60 catalogue motors of
+/// classes A–O), the set the default steps were chosen on.
 #[test]
 fn curve_and_atmosphere_match_the_reference_on_catalogue_motors_a_to_o() {
-    let cases = catalogue_cases();
-    assert!(cases.len() >= 100, "{} cases", cases.len());
+    let cases = cases::class_set();
+    assert_eq!(cases.len(), 120);
     for m in [Model::Curve, Model::Atmosphere] {
-        let (eh, et) = worst_errors(&cases, &FlightConfig::new(m));
-        assert!(eh < 1e-7 && et < 1e-7, "{m:?}: h_S {eh:e}, t_S {et:e}");
+        let w = worst_errors(&cases, &FlightConfig::new(m)).unwrap();
+        assert!(w.below(1e-7), "{m:?}: {w}");
     }
 }
 
-/// Light, fast rockets on classes J–O (thrust-to-weight 20 and 40, one motor diameter,
-/// `c_w = 0.3`, sea level and 1400 m): Mach 2–4.5, apexes up to 31 km, across the layer
-/// boundaries at 11 and 20 km. Outside the 1e-7 reference set; measured worst 5.7e-6 (the
-/// `O5280X` file of the AeroTech O5500, Mach 4.3 at burnout; 3.3e-7 with 112 coast steps),
-/// 6.2e-6 before coast steps were split at the layer boundaries (equal coast steps gave
+/// The light set (`rocketgram_tests::cases::light_set`): Mach 2–4.5, apexes up to 31 km,
+/// across the layer boundaries at 11 and 20 km. Outside the 1e-7 reference set; measured worst
+/// 5.7e-6 (the `O5280X` file of the AeroTech O5500, Mach 4.3 at burnout; 3.3e-7 with 112 coast
+/// steps), 6.2e-6 before coast steps were split at the layer boundaries (equal coast steps gave
 /// 2.4e-5, which this bound rejects).
 #[test]
 fn light_fast_rockets_stay_within_1e_5_of_the_reference() {
-    let mut cases = Vec::new();
-    for m in catalogue_motors() {
-        if !"JKLMNO".contains(m.curve.impulse_class().to_string().as_str()) {
-            continue;
-        }
-        for (ttw, site_m) in [(20.0, 0.0), (40.0, 1400.0)] {
-            let mass = (m.curve.average_thrust_n() / (ttw * 9.80665)).max(1.1 * m.loaded_mass_kg);
-            let rho = StandardAtmosphere::standard().density(site_m);
-            let k = rho * std::f64::consts::PI * m.diameter_m * m.diameter_m / 4.0 * 0.3;
-            cases.push((m.clone(), mass, k, site_m));
-        }
-    }
+    let cases = cases::light_set();
     assert!(cases.len() >= 40, "{} cases", cases.len());
-    let (eh, et) = worst_errors(&cases, &FlightConfig::new(Model::Atmosphere));
-    assert!(eh < 1e-5 && et < 1e-5, "h_S {eh:e}, t_S {et:e}");
+    let w = worst_errors(&cases, &FlightConfig::new(Model::Atmosphere)).unwrap();
+    assert!(w.below(1e-5), "{w}");
 }
 
 /// Error against the reference versus step counts (run with `--ignored --nocapture`); the
@@ -768,7 +540,7 @@ fn light_fast_rockets_stay_within_1e_5_of_the_reference() {
 #[test]
 #[ignore = "measurement, prints a table"]
 fn convergence_table() {
-    let cases = catalogue_cases();
+    let cases = cases::class_set();
     for m in [Model::Curve, Model::Atmosphere] {
         for (per_segment, burn_min, coast) in [
             (3, 0, 60),
@@ -791,10 +563,8 @@ fn convergence_table() {
                 },
                 ..FlightConfig::new(m)
             };
-            let (eh, et) = worst_errors(&cases, &config);
-            println!(
-                "{m:?} per_segment {per_segment} burn_min {burn_min} coast {coast}: h_S {eh:.2e} t_S {et:.2e}"
-            );
+            let w = worst_errors(&cases, &config).unwrap();
+            println!("{m:?} per_segment {per_segment} burn_min {burn_min} coast {coast}: {w}");
         }
     }
 }
@@ -914,22 +684,10 @@ fn apex_bits(r: &Result<Apex, Error>) -> Result<[u64; 9], Error> {
 /// occur.
 #[test]
 fn lockstep_lanes_are_bit_identical_to_single_apex_calls() {
-    let cat = rocketgram_io::catalog::Catalog::open(&crate::shared_catalog()).unwrap();
+    let cat = catalog::shared();
     let j350 = cat.find("J350W").unwrap().to_motor();
     let n1975 = cat.find("N1975W").unwrap().to_motor();
-    let sink = motor(
-        &[
-            (0.0, 0.0),
-            (0.05, 100.0),
-            (0.1, 100.0),
-            (0.15, 1.0),
-            (5.0, 1.0),
-            (5.01, 0.0),
-        ],
-        0.01,
-        0.05,
-        &[],
-    );
+    let sink = sinking_spike();
     let shape = DragShape::new(&[(0.0, 1.0), (0.8, 1.1), (1.2, 1.6), (3.0, 1.2)]).unwrap();
     let mut configs: Vec<FlightConfig> = [Model::Fm, Model::Curve, Model::Atmosphere]
         .map(FlightConfig::new)

@@ -2,7 +2,9 @@
 //!
 //! Tests that need the real ThrustCurve.org catalogue read it from `$ROCKETGRAM_CATALOG`, else
 //! from `../shared/catalog/thrustcurve.org` beside the repository. It is never copied into the
-//! repository.
+//! repository. The reference problems (the adaptive reference integrator, synthetic motors,
+//! rocket sets, the error measure) are the library of this package, `rocketgram_tests`, which
+//! the benches share.
 
 mod catalog;
 mod cli_flight;
@@ -29,15 +31,8 @@ pub fn fixture(name: &str) -> PathBuf {
     repo_root().join("tests/it/fixtures/handmade").join(name)
 }
 
-/// The shared real catalogue; panics with instructions when it is missing.
+/// The shared real catalogue (`rocketgram_tests::catalog::dir`); panics with instructions when
+/// it is missing.
 pub fn shared_catalog() -> PathBuf {
-    let dir = std::env::var_os("ROCKETGRAM_CATALOG")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| repo_root().join("../shared/catalog/thrustcurve.org"));
-    assert!(
-        dir.join("AeroTech").is_dir(),
-        "the real catalogue is not at {} (set ROCKETGRAM_CATALOG to the ThrustCurve.org folder)",
-        dir.display()
-    );
-    dir
+    rocketgram_tests::catalog::shared_dir()
 }

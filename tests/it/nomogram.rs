@@ -10,8 +10,7 @@ use rocketgram_core::nomogram::{
 };
 use rocketgram_core::{FlightConfig, FlightModel, FlightStatus, ImpulseClass, LaunchSite, Motor};
 use rocketgram_io::catalog::{Catalog, Filter};
-
-use crate::shared_catalog;
+use rocketgram_tests::catalog;
 
 fn model(m: &Motor) -> FlightModel {
     FlightModel::new(m, &LaunchSite::default(), &FlightConfig::default()).unwrap()
@@ -106,8 +105,8 @@ fn motors_spanning_classes(cat: &Catalog) -> Vec<Motor> {
 
 #[test]
 fn every_line_of_motors_a_to_o_sits_on_the_true_surface() {
-    let cat = Catalog::open(&shared_catalog()).unwrap();
-    let motors = motors_spanning_classes(&cat);
+    let cat = catalog::shared();
+    let motors = motors_spanning_classes(cat);
     assert!(motors.len() >= 12, "{} classes found", motors.len());
     let (mut lines, mut worst) = (0, 0.0f64);
     for m in &motors {
@@ -152,7 +151,7 @@ fn every_line_of_motors_a_to_o_sits_on_the_true_surface() {
 
 #[test]
 fn j350w_surfaces_best_masses_and_delays() {
-    let cat = Catalog::open(&shared_catalog()).unwrap();
+    let cat = catalog::shared();
     let m = cat.find("J350W").unwrap().to_motor();
     let fm = model(&m);
     let opts = NomogramOptions {
@@ -214,7 +213,7 @@ fn j350w_surfaces_best_masses_and_delays() {
 
 #[test]
 fn results_are_bit_identical_with_one_and_two_threads() {
-    let cat = Catalog::open(&shared_catalog()).unwrap();
+    let cat = catalog::shared();
     let m = cat.find("H128W").unwrap().to_motor();
     let fm = model(&m);
     let opts = NomogramOptions {
@@ -241,7 +240,7 @@ fn short_burning_motors_keep_their_lines_within_fidelity() {
     // The hardest lines of the AeroTech catalogue: the highest apogee lines of sub-second burns
     // bend sharply near the best mass in the high-Mach corner (with 40 equally spaced points
     // their splines missed by up to 13 %; added support points bring them below 1e-3).
-    let cat = Catalog::open(&shared_catalog()).unwrap();
+    let cat = catalog::shared();
     let mut worst = 0.0f64;
     for name in ["H999N", "I1299N", "H669N", "G339N", "K2050ST"] {
         let m = cat.find(name).unwrap().to_motor();

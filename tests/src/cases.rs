@@ -1,0 +1,191 @@
+//! The rockets the engine is checked on: every set is built here once.
+
+use rocketgram_core::{
+    DragShape, FlightConfig, FlightModel, LaunchSite, Model, Motor, STANDARD_GRAVITY,
+    StandardAtmosphere, drag_parameter_kg_m,
+};
+
+use crate::catalog;
+use crate::motors;
+use crate::reference::RefProblem;
+
+/// One rocket on one motor at one site: what a reference problem and an apex call share.
+#[derive(Debug, Clone)]
+pub struct Case {
+    /// The motor.
+    pub motor: Motor,
+    /// Liftoff mass, kg.
+    pub mass_kg: f64,
+    /// Drag parameter `K` at the site, kg/m.
+    pub k_kg_m: f64,
+    /// Site altitude above sea level (standard day), m.
+    pub site_m: f64,
+}
+
+impl Case {
+    /// A rocket of `diameter_m` and drag coefficient `cd` on `motor`, with the liftoff mass of
+    /// thrust-to-weight `F_avg / (m g0) = ttw` but at least `min_mass_factor` times the loaded
+    /// motor, at a site `site_m` high (its standard density gives `K`).
+    #[must_use]
+    pub fn sized(
+        motor: &Motor,
+        ttw: f64,
+        min_mass_factor: f64,
+        diameter_m: f64,
+        cd: f64,
+        site_m: f64,
+    ) -> Self {
+        let mass = (motor.curve.average_thrust_n() / (ttw * STANDARD_GRAVITY))
+            .max(min_mass_factor * motor.loaded_mass_kg);
+        let rho = StandardAtmosphere::standard().density(site_m);
+        Self {
+            motor: motor.clone(),
+            mass_kg: mass,
+            k_kg_m: drag_parameter_kg_m(rho, diameter_m, cd),
+            site_m,
+        }
+    }
+
+    /// The launch site: `site_m` high, no temperature offset.
+    #[must_use]
+    pub fn site(&self) -> LaunchSite {
+        LaunchSite {
+            altitude_m: self.site_m,
+            temperature_offset_k: 0.0,
+        }
+    }
+
+    /// The engine's model of this motor at this site.
+    ///
+    /// # Errors
+    /// The engine's error, with the case.
+    pub fn flight_model(&self, config: &FlightConfig) -> Result<FlightModel, String> {
+        FlightModel::new(&self.motor, &self.site(), config)
+            .map_err(|e| format!("{} under {:?}: {e}", self, config.model))
+    }
+
+    /// The reference problem of this case under `config`: [`RefProblem::fm`] for `fm`, else
+    /// [`RefProblem::of`].
+    #[must_use]
+    pub fn reference(&self, config: &FlightConfig) -> RefProblem {
+        match config.model {
+            Model::Fm => RefProblem::fm(
+                &self.motor,
+                self.mass_kg,
+                self.k_kg_m,
+                config.gravity.g0_m_s2,
+            ),
+            Model::Curve | Model::Atmosphere => {
+                RefProblem::of(&self.motor, self.mass_kg, self.k_kg_m, self.site_m, config)
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for Case {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{} {} m = {} kg, K = {:e} kg/m at {} m",
+            self.motor.manufacturer, self.motor.designation, self.mass_kg, self.k_kg_m, self.site_m
+        )
+    }
+}
+
+/// The synthetic set (9 rockets): [`motors::synthetic_j`] from 0.9 to 14 kg and `K` from 0 to
+/// 0.02 kg/m (one at 1500 m), the slow [`motors::ramp`] and the [`motors::two_pulse`] curve,
+/// two rockets each.
+#[must_use]
+pub fn synthetic() -> Vec<Case> {
+    let case = |motor: &Motor, mass_kg: f64, k_kg_m: f64, site_m: f64| Case {
+        motor: motor.clone(),
+        mass_kg,
+        k_kg_m,
+        site_m,
+    };
+    let j = motors::synthetic_j();
+    let (ramp, two_pulse) = (motors::ramp(), motors::two_pulse());
+    vec![
+        case(&j, 0.9, 0.0, 0.0),
+        case(&j, 1.5, 1e-3, 0.0),
+        case(&j, 3.0, 5e-3, 1500.0),
+        case(&j, 6.0, 0.02, 0.0),
+        case(&j, 14.0, 0.01, 0.0),
+        case(&ramp, 0.3, 2e-4, 0.0),
+        case(&ramp, 1.2, 1e-3, 0.0),
+        case(&two_pulse, 0.6, 1e-3, 0.0),
+        case(&two_pulse, 1.5, 4e-3, 0.0),
+    ]
+}
+
+/// The transonic drag shape `Cd(M)/Cd` of the drag-shape check: flat to Mach 0.6, a rise to 2
+/// at Mach 1.1, 1.5 at Mach 2.
+///
+/// # Panics
+/// Never (a fixed valid table).
+#[must_use]
+pub fn transonic_shape() -> DragShape {
+    DragShape::new(&[(0.0, 1.0), (0.6, 1.0), (0.9, 1.6), (1.1, 2.0), (2.0, 1.5)])
+        .expect("a sorted table")
+}
+
+/// Two rockets on [`motors::transonic`] that cross [`transonic_shape`]'s rise: 0.9 kg with
+/// `K = 1e-3` (Mach above 1) and 1.5 kg with `K = 4e-3`, at sea level.
+#[must_use]
+pub fn transonic() -> Vec<Case> {
+    let m = motors::transonic();
+    [(0.9, 1e-3), (1.5, 4e-3)]
+        .map(|(mass_kg, k_kg_m)| Case {
+            motor: m.clone(),
+            mass_kg,
+            k_kg_m,
+            site_m: 0.0,
+        })
+        .to_vec()
+}
+
+/// The class set (120 rockets on the 60 motors of [`catalog::class_motors`], classes A–O),
+/// the rockets the default steps were chosen on: per motor, thrust-to-weight 8 with 1.25 motor
+/// diameters and `Cd = 0.5` at sea level, and thrust-to-weight 5 with 2 motor diameters and
+/// `Cd = 0.75` at 1400 m; at least 1.3 times the loaded motor's mass.
+///
+/// # Panics
+/// When the catalogue is missing.
+#[must_use]
+pub fn class_set() -> Vec<Case> {
+    let mut cases = Vec::new();
+    for m in catalog::class_motors() {
+        for (ttw, diameters, cd, site_m) in [(8.0, 1.25, 0.5, 0.0), (5.0, 2.0, 0.75, 1400.0)] {
+            cases.push(Case::sized(
+                m,
+                ttw,
+                1.3,
+                diameters * m.diameter_m,
+                cd,
+                site_m,
+            ));
+        }
+    }
+    cases
+}
+
+/// The light set: light, fast rockets on the class-J–O motors of [`catalog::class_motors`]
+/// (thrust-to-weight 20 at sea level and 40 at 1400 m, at least 1.1 times the loaded motor,
+/// one motor diameter, `Cd = 0.3`): Mach 2–4.5, apexes up to 31 km, across the atmosphere's
+/// layer boundaries at 11 and 20 km.
+///
+/// # Panics
+/// When the catalogue is missing.
+#[must_use]
+pub fn light_set() -> Vec<Case> {
+    let mut cases = Vec::new();
+    for m in catalog::class_motors() {
+        if !"JKLMNO".contains(m.curve.impulse_class().to_string().as_str()) {
+            continue;
+        }
+        for (ttw, site_m) in [(20.0, 0.0), (40.0, 1400.0)] {
+            cases.push(Case::sized(m, ttw, 1.1, m.diameter_m, 0.3, site_m));
+        }
+    }
+    cases
+}
