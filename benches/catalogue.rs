@@ -22,9 +22,10 @@ use clap::Parser;
 use criterion::{BenchmarkId, SamplingMode};
 use rocketgram_benches as rb;
 use rocketgram_cli::Cli;
+use rocketgram_tests::cases;
 
 /// The motors of the quick run: the `apex` group's short, medium and long burner.
-const QUICK_MOTORS: [&str; 3] = [rb::SHORT, rb::MEDIUM, rb::LONG];
+const QUICK_MOTORS: [&str; 3] = [cases::SHORT, cases::MEDIUM, cases::LONG];
 
 /// Criterion's minimum number of samples.
 const SAMPLES: usize = 10;
@@ -36,7 +37,7 @@ const PAIRS: usize = 5;
 fn args(catalog: &Path, out: &Path, threads: Option<usize>) -> Vec<String> {
     let mut a: Vec<String> = ["rocketgram", "--catalog"].map(String::from).to_vec();
     a.push(catalog.display().to_string());
-    a.extend(["nomograms", "--manufacturer", rb::MANUFACTURER].map(String::from));
+    a.extend(["nomograms", "--manufacturer", cases::MANUFACTURER].map(String::from));
     if rb::quick() {
         for m in QUICK_MOTORS {
             a.extend(["--motor".to_owned(), m.to_owned()]);
@@ -77,7 +78,7 @@ fn median_s(times: &[Duration]) -> f64 {
 }
 
 fn main() {
-    let catalog = rb::or_exit("catalogue", rb::catalog_dir());
+    let catalog = rb::or_exit("catalogue", rocketgram_tests::catalog::dir());
     let tmp = rb::or_exit(
         "catalogue",
         tempfile::tempdir().map_err(|e| format!("no temporary folder: {e}")),
@@ -99,7 +100,7 @@ fn main() {
         let args = args(&catalog, &out, threads);
         let times = RefCell::new(Vec::new());
         let printed = RefCell::new(String::new());
-        group.bench_function(BenchmarkId::new(rb::MANUFACTURER, name), |b| {
+        group.bench_function(BenchmarkId::new(cases::MANUFACTURER, name), |b| {
             b.iter_custom(|iters| {
                 let mut total = Duration::ZERO;
                 for _ in 0..iters {
@@ -134,7 +135,7 @@ fn main() {
     println!(
         "catalogue: {} {} median {t_n:.2} s on {n} threads, {t_1:.2} s on 1 thread; parallel \
          efficiency t1 / (n tn) = {:.1} %; peak RSS (VmHWM) {rss}",
-        rb::MANUFACTURER,
+        cases::MANUFACTURER,
         if rb::quick() {
             "(quick: 3 motors)"
         } else {

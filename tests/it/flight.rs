@@ -1,7 +1,8 @@
 //! The flight engine against independent sources: the closed form, the vacuum solution, the
 //! published U.S. Standard Atmosphere 1976 table, and the adaptive reference integrator of the
 //! kit (`rocketgram_tests::reference`) on its rocket sets (`rocketgram_tests::cases`): synthetic
-//! curves, real catalogue motors of every class A–O and light fast rockets.
+//! curves, real catalogue motors of every class A–O, light fast rockets and the `apex` bench's
+//! rockets.
 
 use proptest::prelude::*;
 use rocketgram_core::atmosphere::StandardAtmosphere;
@@ -533,6 +534,48 @@ fn light_fast_rockets_stay_within_1e_5_of_the_reference() {
     assert!(cases.len() >= 40, "{} cases", cases.len());
     let w = worst_errors(&cases, &FlightConfig::new(Model::Atmosphere)).unwrap();
     assert!(w.below(1e-5), "{w}");
+}
+
+/// The rockets the `apex` bench times (`rocketgram_tests::cases::apex_cases`: the typical
+/// rocket of AeroTech G339N, J350W and K185W under each model), each flown by the very flight
+/// model the bench calls: `curve` and `atmosphere` within 1e-7 of the adaptive reference in
+/// `h_S` and `t_S`, `fm` within 1e-11 of the reference's integration of the same
+/// constant-thrust, constant-mass problem (`RefProblem::fm`), also in `v_B` and `h_B`.
+/// Measured worst: 7.8e-9 (`curve`), 9.5e-9 (`atmosphere`), 1.5e-13 (`fm`).
+#[test]
+fn apex_bench_rockets_match_the_reference() {
+    let all = cases::apex_cases(catalog::shared()).unwrap();
+    assert_eq!(all.len(), 9);
+    let mut worst = [0.0f64; 3];
+    for c in &all {
+        let a = c.flight_model.apex(c.case.mass_kg, c.case.k_kg_m).unwrap();
+        let r = solve(&c.case.reference(&FlightConfig::new(c.model))).unwrap();
+        assert_eq!(a.status, FlightStatus::Apex, "{}", c.case);
+        let mut pairs = vec![(a.h_s, r.h_s, "h_S"), (a.t_s, r.t_s, "t_S")];
+        let bound = if c.model == Model::Fm {
+            pairs.extend([(a.v_b, r.v_b, "v_B"), (a.h_b, r.h_b, "h_B")]);
+            1e-11
+        } else {
+            1e-7
+        };
+        for (x, y, what) in pairs {
+            assert!(
+                rel(x, y) < bound,
+                "{:?} {}: {what} {x} vs {y}",
+                c.model,
+                c.case
+            );
+            let slot = &mut worst[cases::APEX_MODELS
+                .iter()
+                .position(|&m| m == c.model)
+                .unwrap()];
+            *slot = slot.max(rel(x, y));
+        }
+    }
+    eprintln!(
+        "apex bench rockets: worst fm {:.1e}, curve {:.1e}, atmosphere {:.1e}",
+        worst[0], worst[1], worst[2]
+    );
 }
 
 /// Error against the reference versus step counts (run with `--ignored --nocapture`); the

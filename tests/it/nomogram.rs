@@ -1,16 +1,22 @@
 //! Nomograms on real catalogue motors, checked against the true surface (the flight engine at
 //! each point): every support point on its level, every spline within 1e-3 of it at the segment
 //! midpoints, best masses at a true maximum, delay lines at their coast time, deterministic
-//! results whatever the thread count.
+//! results whatever the thread count; and the problems the `surface` and `nomogram` benches
+//! time (`rocketgram_tests::cases`), against single apex calls and the adaptive reference.
 #![allow(clippy::unwrap_used)]
 
 use rocketgram_core::nomogram::{
     FLAG_LOW_THRUST_TO_WEIGHT, FLAG_NO_LIFTOFF, LevelLine, Nomogram, NomogramOptions, Quantity,
-    nomogram,
+    nomogram, surfaces,
 };
-use rocketgram_core::{FlightConfig, FlightModel, FlightStatus, ImpulseClass, LaunchSite, Motor};
+use rocketgram_core::{
+    FlightConfig, FlightModel, FlightStatus, ImpulseClass, LaunchSite, Model, Motor,
+};
 use rocketgram_io::catalog::{Catalog, Filter};
+use rocketgram_tests::accuracy::{check, rel};
+use rocketgram_tests::cases::{self, Case};
 use rocketgram_tests::catalog;
+use rocketgram_tests::reference::solve;
 
 fn model(m: &Motor) -> FlightModel {
     FlightModel::new(m, &LaunchSite::default(), &FlightConfig::default()).unwrap()
@@ -149,14 +155,14 @@ fn every_line_of_motors_a_to_o_sits_on_the_true_surface() {
     );
 }
 
+/// The `nomogram` bench's motor and model (`cases::nomogram_case`) with two extra apogee lines.
 #[test]
 fn j350w_surfaces_best_masses_and_delays() {
-    let cat = catalog::shared();
-    let m = cat.find("J350W").unwrap().to_motor();
-    let fm = model(&m);
+    let p = cases::nomogram_case(catalog::shared()).unwrap();
+    let (m, fm) = (p.motor, p.flight_model);
     let opts = NomogramOptions {
         extra_apogee_m: vec![3000.0, 1e6],
-        ..NomogramOptions::default()
+        ..p.options
     };
     let n: Nomogram = nomogram(&m, &fm, &opts).unwrap();
     let s = &n.surfaces;
@@ -258,3 +264,99 @@ fn short_burning_motors_keep_their_lines_within_fidelity() {
     }
     eprintln!("short burns: worst spline deviation {worst:.2e}");
 }
+
+/// The `nomogram` bench's problem (`cases::nomogram_case`: J350W, `atmosphere`, default
+/// options) exactly as the bench computes it: every apogee, apex-time and delay line sits on
+/// the true surface ([`check_line`]), and its surfaces are the `surface` bench's 64 x 64
+/// `atmosphere` grid, which the next test checks point by point.
+#[test]
+fn nomogram_bench_problem_sits_on_the_true_surface() {
+    let cat = catalog::shared();
+    let p = cases::nomogram_case(cat).unwrap();
+    let n = nomogram(&p.motor, &p.flight_model, &p.options).unwrap();
+    let what = format!("bench {}", p.motor.designation);
+    assert!(!n.apogee_lines.is_empty() && !n.apex_time_lines.is_empty());
+    for line in n.apogee_lines.iter().chain(&n.apex_time_lines) {
+        assert!(
+            !line.pieces.is_empty(),
+            "{what}: no line at {}",
+            line.target
+        );
+        check_line(&p.flight_model, line, &what);
+    }
+    assert!(!n.delay_lines.is_empty());
+    for d in &n.delay_lines {
+        for line in [&d.center, &d.early_edge, &d.late_edge] {
+            check_line(&p.flight_model, line, &what);
+        }
+    }
+    let grid = cases::surface_case(cat, Model::Atmosphere, p.options.mass_points).unwrap();
+    assert_eq!(p.options.mass_points, p.options.k_points);
+    let s = surfaces(&grid.flight_model, grid.mass, grid.k).unwrap();
+    assert!(
+        n.surfaces == s,
+        "the nomogram's grid is not the surface bench's"
+    );
+}
+
+/// The `surface` bench's problem (`cases::surface_case`: J350W on its default ranges), 64 x 64,
+/// `curve` and `atmosphere`: every grid value is the single `apex` call of its point, bit for
+/// bit (the surfaces fly four rockets in lockstep lanes), and every one of the 4096 points is
+/// within [`GRID_BOUND`] of the adaptive reference in `h_S` and `t_S`, those with liftoff
+/// thrust-to-weight below [`LIGHT_TTW`] within 1e-7 (the bound of the class set). Measured
+/// worst: 1.2e-7 (`curve`) and 6.9e-7 (`atmosphere`) over the grid, both at the lightest mass
+/// column (thrust-to-weight 55; in `atmosphere` the five lightest columns, thrust-to-weight
+/// above 26, exceed 1e-7 at up to Mach 2.6); 1.0e-8 and 5.7e-8 below thrust-to-weight 20.
+#[test]
+fn surface_bench_grids_are_single_apex_calls_and_match_the_reference() {
+    let cat = catalog::shared();
+    for model in [Model::Curve, Model::Atmosphere] {
+        let p = cases::surface_case(cat, model, 64).unwrap();
+        let s = surfaces(&p.flight_model, p.mass, p.k).unwrap();
+        let config = FlightConfig::new(model);
+        let (nx, ny) = (p.mass.points, p.k.points);
+        assert_eq!((nx, ny), (64, 64));
+        let (mut worst, mut worst_heavy) = (0.0f64, 0.0f64);
+        for j in 0..ny {
+            for i in 0..nx {
+                let case = Case {
+                    motor: p.motor.clone(),
+                    mass_kg: p.mass.value(i),
+                    k_kg_m: p.k.value(j),
+                    site_m: 0.0,
+                };
+                let r = solve(&case.reference(&config));
+                let (a, r) = check(&case, r.as_ref(), &config).unwrap().unwrap();
+                let at = j * nx + i;
+                assert_eq!(
+                    s.apogee_m[at].to_bits(),
+                    a.h_s.to_bits(),
+                    "{model:?} {case}"
+                );
+                assert_eq!(
+                    s.apex_time_s[at].to_bits(),
+                    a.t_s.to_bits(),
+                    "{model:?} {case}"
+                );
+                assert_eq!(s.coast_time_s[at].to_bits(), (a.t_s - a.t_b).to_bits());
+                let e = rel(a.h_s, r.h_s).max(rel(a.t_s, r.t_s));
+                worst = worst.max(e);
+                if a.thrust_to_weight < LIGHT_TTW {
+                    worst_heavy = worst_heavy.max(e);
+                    assert!(e < 1e-7, "{model:?} {case}: {e:e}");
+                }
+                assert!(e < GRID_BOUND, "{model:?} {case}: {e:e}");
+            }
+        }
+        eprintln!(
+            "surface bench {model:?}: worst {worst:.2e}, below thrust-to-weight {LIGHT_TTW} \
+             {worst_heavy:.2e}"
+        );
+    }
+}
+
+/// Bound of every point of the `surface` bench grid against the reference.
+const GRID_BOUND: f64 = 1e-6;
+
+/// Liftoff thrust-to-weight below which the `surface` bench grid is held to 1e-7.
+const LIGHT_TTW: f64 = 20.0;

@@ -1,9 +1,13 @@
-//! The rockets the engine is checked on: every set is built here once.
+//! The rockets the engine is checked on, and the rockets the benches time: every set is built
+//! here once, so a bench times exactly what a test checks.
 
+use rocketgram_core::axis::{Axis, Scale};
+use rocketgram_core::nomogram::{NomogramOptions, default_ranges};
 use rocketgram_core::{
     DragShape, FlightConfig, FlightModel, LaunchSite, Model, Motor, STANDARD_GRAVITY,
     StandardAtmosphere, drag_parameter_kg_m,
 };
+use rocketgram_io::catalog::Catalog;
 
 use crate::catalog;
 use crate::motors;
@@ -188,4 +192,170 @@ pub fn light_set() -> Vec<Case> {
         }
     }
     cases
+}
+
+/// Manufacturer of every bench motor, and the folder of the `catalogue` bench.
+pub const MANUFACTURER: &str = "AeroTech";
+
+/// The medium motor of the `apex` bench and the motor of `surface` and `nomogram`: AeroTech
+/// J350W (1.5 s burn).
+pub const MEDIUM: &str = "J350W";
+
+/// The short burner of the `apex` bench: AeroTech G339N, 0.35 s burn in the metadata (the
+/// shortest AeroTech G).
+pub const SHORT: &str = "G339N";
+
+/// The long burner of the `apex` bench: AeroTech K185W, 6.87 s burn in the metadata (a K with
+/// a burn of at least 4 s).
+pub const LONG: &str = "K185W";
+
+/// Burn-time limits the `apex` bench motors must meet (checked against the catalogue, so an
+/// update that changes them is noticed): short below 1 s, long at least 4 s.
+pub const SHORT_MAX_BURN_S: f64 = 1.0;
+/// See [`SHORT_MAX_BURN_S`].
+pub const LONG_MIN_BURN_S: f64 = 4.0;
+
+/// The model levels of the `apex` bench, in its order.
+pub const APEX_MODELS: [Model; 3] = [Model::Fm, Model::Curve, Model::Atmosphere];
+
+/// The prepared flight model of `motor` at a sea-level standard site, default configuration of
+/// `model`: the setting of every bench.
+///
+/// # Errors
+/// The engine's error for this motor and model.
+pub fn bench_model(motor: &Motor, model: Model) -> Result<FlightModel, String> {
+    FlightModel::new(motor, &LaunchSite::default(), &FlightConfig::new(model))
+        .map_err(|e| format!("{} under {model:?}: {e}", motor.designation))
+}
+
+/// The three motors of the `apex` bench, [`SHORT`], [`MEDIUM`], [`LONG`], each with its
+/// catalogue burn time.
+///
+/// # Errors
+/// A missing motor, or a burn time outside [`SHORT_MAX_BURN_S`] / [`LONG_MIN_BURN_S`].
+pub fn apex_motors(cat: &Catalog) -> Result<[(Motor, f64); 3], String> {
+    let short = catalog::motor(cat, MANUFACTURER, SHORT)?;
+    let medium = catalog::motor(cat, MANUFACTURER, MEDIUM)?;
+    let long = catalog::motor(cat, MANUFACTURER, LONG)?;
+    if short.1 >= SHORT_MAX_BURN_S {
+        return Err(format!(
+            "short motor {SHORT} burns {} s in the catalogue, not under {SHORT_MAX_BURN_S} s",
+            short.1
+        ));
+    }
+    if long.1 < LONG_MIN_BURN_S {
+        return Err(format!(
+            "long motor {LONG} burns {} s in the catalogue, not at least {LONG_MIN_BURN_S} s",
+            long.1
+        ));
+    }
+    Ok([short, medium, long])
+}
+
+/// A typical rocket for `motor` under `model`: liftoff mass in the middle of the default mass
+/// range (linear axis) and `K` in the geometric middle of the default `K` range (log axis),
+/// as `(mass_kg, k_kg_m)`.
+#[must_use]
+pub fn typical_rocket(motor: &Motor, model: &FlightModel) -> (f64, f64) {
+    let ((m_lo, m_hi), (k_lo, k_hi)) = default_ranges(motor, model);
+    (0.5 * (m_lo + m_hi), (k_lo * k_hi).sqrt())
+}
+
+/// One rocket of the `apex` bench.
+#[derive(Debug, Clone)]
+pub struct ApexCase {
+    /// The rocket (at sea level).
+    pub case: Case,
+    /// The model level.
+    pub model: Model,
+    /// The engine's model of the motor under `model` ([`bench_model`]).
+    pub flight_model: FlightModel,
+    /// The motor's catalogue burn time, s.
+    pub burn_s: f64,
+}
+
+/// The `apex` bench's rockets: the [`typical_rocket`] of each of [`apex_motors`] under each of
+/// [`APEX_MODELS`], motor by motor.
+///
+/// # Errors
+/// From [`apex_motors`] and [`bench_model`].
+pub fn apex_cases(cat: &Catalog) -> Result<Vec<ApexCase>, String> {
+    let mut out = Vec::new();
+    for (motor, burn_s) in apex_motors(cat)? {
+        for model in APEX_MODELS {
+            let flight_model = bench_model(&motor, model)?;
+            let (mass_kg, k_kg_m) = typical_rocket(&motor, &flight_model);
+            out.push(ApexCase {
+                case: Case {
+                    motor: motor.clone(),
+                    mass_kg,
+                    k_kg_m,
+                    site_m: 0.0,
+                },
+                model,
+                flight_model,
+                burn_s,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// The problem of the `surface` bench: [`MEDIUM`]'s surfaces on its default ranges
+/// ([`default_ranges`]; mass linear, `K` logarithmic), `n` x `n` points, under `model`.
+#[derive(Debug, Clone)]
+pub struct SurfaceCase {
+    /// The motor.
+    pub motor: Motor,
+    /// Its flight model ([`bench_model`]).
+    pub flight_model: FlightModel,
+    /// Liftoff mass axis.
+    pub mass: Axis,
+    /// `K` axis.
+    pub k: Axis,
+}
+
+/// The `surface` bench problem of `model` on an `n` x `n` grid.
+///
+/// # Errors
+/// A missing motor, the engine's error, or an invalid grid size.
+pub fn surface_case(cat: &Catalog, model: Model, n: usize) -> Result<SurfaceCase, String> {
+    let (motor, _) = catalog::motor(cat, MANUFACTURER, MEDIUM)?;
+    let flight_model = bench_model(&motor, model)?;
+    let ((m_lo, m_hi), (k_lo, k_hi)) = default_ranges(&motor, &flight_model);
+    let mass =
+        Axis::new("liftoff mass", m_lo, m_hi, n, Scale::Linear).map_err(|e| e.to_string())?;
+    let k = Axis::new("K", k_lo, k_hi, n, Scale::Log).map_err(|e| e.to_string())?;
+    Ok(SurfaceCase {
+        motor,
+        flight_model,
+        mass,
+        k,
+    })
+}
+
+/// The problem of the `nomogram` bench: [`MEDIUM`]'s full nomogram under `atmosphere` with the
+/// default options (64 x 64 grid on the default ranges, default lines).
+#[derive(Debug, Clone)]
+pub struct NomogramCase {
+    /// The motor.
+    pub motor: Motor,
+    /// Its flight model ([`bench_model`] of `atmosphere`).
+    pub flight_model: FlightModel,
+    /// The options ([`NomogramOptions::default`]).
+    pub options: NomogramOptions,
+}
+
+/// The `nomogram` bench problem.
+///
+/// # Errors
+/// A missing motor or the engine's error.
+pub fn nomogram_case(cat: &Catalog) -> Result<NomogramCase, String> {
+    let (motor, _) = catalog::motor(cat, MANUFACTURER, MEDIUM)?;
+    let flight_model = bench_model(&motor, Model::Atmosphere)?;
+    Ok(NomogramCase {
+        motor,
+        flight_model,
+        options: NomogramOptions::default(),
+    })
 }

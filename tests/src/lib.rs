@@ -1,5 +1,6 @@
-//! The reference problems of rocketgram: one kit for the integration tests (`tests/it`, the
-//! `it` test binary of this package).
+//! The reference problems of rocketgram: one kit shared by the integration tests (`tests/it`,
+//! the `it` test binary of this package) and the benches (`benches/`, which depend on this
+//! library), so that what a bench times is what a test checks.
 //!
 //! It depends on the core and io crates only. Everything that needs the real catalogue reads
 //! it in place from `$ROCKETGRAM_CATALOG`, else `../shared/catalog/thrustcurve.org` beside the
@@ -26,12 +27,15 @@
 //!
 //! # The problems
 //!
-//! | problem | what | checked by (`tests/it`) |
-//! |---|---|---|
-//! | [`cases::synthetic`] | 9 rockets on the hand-drawn [`motors::synthetic_j`], [`motors::ramp`] (liftoff inside the first segment) and [`motors::two_pulse`] (a 2 s gap) | `flight::curve_and_atmosphere_match_the_reference_on_synthetic_curves` (1e-7) |
-//! | [`cases::transonic`] with [`cases::transonic_shape`] | 2 rockets on [`motors::transonic`] crossing a `Cd(M)` rise | `flight::drag_shape_matches_the_reference` (2e-4 at the default steps, 5x smaller at 8x) |
-//! | [`cases::class_set`] | 120 rockets on the 60 catalogue motors of [`catalog::class_motors`] (4 files per class A–O), thrust-to-weight 8 and 5; the set the default steps were chosen on | `flight::curve_and_atmosphere_match_the_reference_on_catalogue_motors_a_to_o` (1e-7) |
-//! | [`cases::light_set`] | light rockets on the class-J–O motors of the class set: Mach 2–4.5, up to 31 km | `flight::light_fast_rockets_stay_within_1e_5_of_the_reference` (1e-5) |
+//! | problem | what | checked by (`tests/it`) | timed by (`benches/`) |
+//! |---|---|---|---|
+//! | [`cases::synthetic`] | 9 rockets on the hand-drawn [`motors::synthetic_j`], [`motors::ramp`] (liftoff inside the first segment) and [`motors::two_pulse`] (a 2 s gap) | `flight::curve_and_atmosphere_match_the_reference_on_synthetic_curves` (1e-7) | — |
+//! | [`cases::transonic`] with [`cases::transonic_shape`] | 2 rockets on [`motors::transonic`] crossing a `Cd(M)` rise | `flight::drag_shape_matches_the_reference` (2e-4 at the default steps, 5x smaller at 8x) | — |
+//! | [`cases::class_set`] | 120 rockets on the 60 catalogue motors of [`catalog::class_motors`] (4 files per class A–O), thrust-to-weight 8 and 5; the set the default steps were chosen on | `flight::curve_and_atmosphere_match_the_reference_on_catalogue_motors_a_to_o` (1e-7) | — |
+//! | [`cases::light_set`] | light rockets on the class-J–O motors of the class set: Mach 2–4.5, up to 31 km | `flight::light_fast_rockets_stay_within_1e_5_of_the_reference` (1e-5) | — |
+//! | [`cases::apex_cases`] | the typical rocket of AeroTech G339N, J350W and K185W under `fm`, `curve` and `atmosphere`, with the flight model the bench calls | `flight::apex_bench_rockets_match_the_reference` (1e-7; `fm` 1e-11) | `apex` |
+//! | [`cases::surface_case`] | J350W's `h_S`, `t_S` surfaces on its default ranges, `curve` and `atmosphere` | `nomogram::surface_bench_grids_are_single_apex_calls_and_match_the_reference` (64 x 64: bit-identical to single apex calls; 1e-6, 1e-7 below thrust-to-weight 20) | `surface` (64 x 64, 256 x 256) |
+//! | [`cases::nomogram_case`] | J350W's full nomogram, `atmosphere`, default options | `nomogram::nomogram_bench_problem_sits_on_the_true_surface` | `nomogram` |
 //!
 //! [`motors::sinking_spike`] (lifts off, falls back while burning) is no reference problem; it
 //! serves the status and lockstep-lane tests of `tests/it/flight.rs`.
