@@ -1,8 +1,8 @@
 //! The flight engine against independent sources: the closed form, the vacuum solution, the
 //! published U.S. Standard Atmosphere 1976 table, and the adaptive reference integrator of the
 //! kit (`rocketgram_tests::reference`) on its rocket sets (`rocketgram_tests::cases`): synthetic
-//! curves, real catalogue motors of every class A–O, light fast rockets and the `apex` bench's
-//! rockets.
+//! curves, real catalogue motors of every class A–O, light fast rockets, the `apex` bench's
+//! rockets, and the fourth-order convergence of the fixed steps.
 
 use proptest::prelude::*;
 use rocketgram_core::atmosphere::StandardAtmosphere;
@@ -578,38 +578,88 @@ fn apex_bench_rockets_match_the_reference() {
     );
 }
 
-/// Error against the reference versus step counts (run with `--ignored --nocapture`); the
-/// default steps were chosen from this table.
+/// RK4's fourth order, against the adaptive reference: on the convergence set
+/// (`cases::convergence_set`, 8 synthetic rockets), each doubling of every step count from 2 to
+/// 4 and from 4 to 8 times `ORDER_BASE` ((2, 40, 32) to (8, 160, 128) steps per segment, over
+/// the burn and in the coast: around the defaults (3, 70, 56)) divides the error by `2^p` with
+/// `p` between 3.6 and 4.4 (a third-order method gives 8, a fifth-order one 32): in `h_S` under
+/// `curve` and `atmosphere`, in `t_S` under `curve`. Measured: ratios 14.4 to 17.0 (`p` 3.85
+/// to 4.09), errors at 8 times from 1.3e-11 up (ten times the reference's tolerance).
+///
+/// Under `atmosphere` the `t_S` error has a further part that does not follow the fourth
+/// order: about 1e-9 at 4 times `ORDER_BASE`, shrinking roughly as the step (the same with a
+/// flat drag shape, whose stages take the exact air, so it is not the linearised air; `h_S` is
+/// clean). Its order is therefore not asserted, only its size: what the fourth order leaves,
+/// `e(2f) - e(f)/16`, stays below 5e-9 (measured up to 2.6e-9).
 #[test]
-#[ignore = "measurement, prints a table"]
-fn convergence_table() {
-    let cases = cases::class_set();
-    for m in [Model::Curve, Model::Atmosphere] {
-        for (per_segment, burn_min, coast) in [
-            (3, 0, 60),
-            (5, 0, 100),
-            (3, 50, 56),
-            (3, 60, 56),
-            (3, 70, 56),
-            (3, 100, 56),
-            (2, 70, 56),
-            (3, 70, 48),
-            (3, 70, 80),
-            (5, 200, 160),
-            (8, 200, 200),
-        ] {
-            let config = FlightConfig {
-                steps: Steps {
-                    per_segment,
-                    burn_min,
-                    coast,
-                },
-                ..FlightConfig::new(m)
-            };
-            let w = worst_errors(&cases, &config).unwrap();
-            println!("{m:?} per_segment {per_segment} burn_min {burn_min} coast {coast}: {w}");
+fn fixed_steps_converge_at_fourth_order() {
+    use rocketgram_tests::accuracy::{
+        ORDER_BASE, ORDER_FACTORS, references, scaled, signed_errors, with_steps,
+    };
+    let (lo, hi) = (2f64.powf(3.6), 2f64.powf(4.4));
+    let (mut least, mut most, mut rest_max, mut finest_min) =
+        (f64::INFINITY, 0.0f64, 0.0f64, 1.0f64);
+    let cases = cases::convergence_set();
+    assert_eq!(cases.len(), 8);
+    for model in [Model::Curve, Model::Atmosphere] {
+        let refs = references(&cases, &FlightConfig::new(model));
+        for (case, r) in cases.iter().zip(&refs) {
+            let errors: Vec<(f64, f64)> = ORDER_FACTORS
+                .iter()
+                .map(|&f| {
+                    signed_errors(case, r.as_ref(), &with_steps(model, scaled(ORDER_BASE, f)))
+                })
+                .collect::<Result<_, _>>()
+                .unwrap();
+            for (w, f) in errors.windows(2).zip(ORDER_FACTORS) {
+                let ratio_h = w[0].0 / w[1].0;
+                (least, most) = (least.min(ratio_h), most.max(ratio_h));
+                assert!(
+                    (lo..=hi).contains(&ratio_h),
+                    "{model:?} {case}: h_S error {:e} at {f}x, {:e} at {}x: ratio {ratio_h}",
+                    w[0].0,
+                    w[1].0,
+                    2 * f
+                );
+                if model == Model::Curve {
+                    let ratio_t = w[0].1 / w[1].1;
+                    (least, most) = (least.min(ratio_t), most.max(ratio_t));
+                    assert!(
+                        (lo..=hi).contains(&ratio_t),
+                        "{model:?} {case}: t_S error {:e} at {f}x, {:e} at {}x: ratio {ratio_t}",
+                        w[0].1,
+                        w[1].1,
+                        2 * f
+                    );
+                }
+            }
+            if model == Model::Atmosphere {
+                for (w, f) in errors.windows(2).zip(ORDER_FACTORS) {
+                    let rest = w[1].1 - w[0].1 / 16.0;
+                    rest_max = rest_max.max(rest.abs());
+                    assert!(
+                        rest.abs() < 5e-9,
+                        "{case}: t_S error {:e} at {f}x, {:e} at {}x",
+                        w[0].1,
+                        w[1].1,
+                        2 * f
+                    );
+                }
+            }
+            let finest = errors[errors.len() - 1];
+            assert!(finest.0.abs() > 1e-11, "{model:?} {case}: {finest:?}");
+            finest_min = finest_min.min(finest.0.abs());
+            if model == Model::Curve {
+                finest_min = finest_min.min(finest.1.abs());
+            }
         }
     }
+    eprintln!(
+        "order: ratios {least:.1} to {most:.1} (p {:.2} to {:.2}), smallest checked error at \
+         8x {finest_min:.1e}; atmosphere t_S beyond fourth order up to {rest_max:.1e}",
+        least.log2(),
+        most.log2()
+    );
 }
 
 #[test]

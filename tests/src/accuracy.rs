@@ -128,6 +128,32 @@ pub fn worst_errors(cases: &[Case], config: &FlightConfig) -> Result<Worst, Stri
     errors_against(cases, &references(cases, config), config)
 }
 
+/// The coarse steps the order check scales up: one per segment, 20 over the burn, 16 coast
+/// steps; 2, 4 and 8 times these bracket the defaults (3, 70, 56).
+pub const ORDER_BASE: Steps = Steps {
+    per_segment: 1,
+    burn_min: 20,
+    coast: 16,
+};
+
+/// The factors of [`ORDER_BASE`] the order check compares, each with the next.
+pub const ORDER_FACTORS: [u32; 3] = [2, 4, 8];
+
+/// Signed relative errors `(h_S / h_ref - 1, t_S / t_ref - 1)` of `case` under `config`
+/// against its reference `r` (the sign shows whether successive errors keep their direction,
+/// as an asymptotic error does).
+///
+/// # Errors
+/// From [`check`], or when either says the rocket reaches no apex.
+pub fn signed_errors(
+    case: &Case,
+    r: Option<&RefResult>,
+    config: &FlightConfig,
+) -> Result<(f64, f64), String> {
+    let (a, r) = check(case, r, config)?.ok_or_else(|| format!("{case}: no apex"))?;
+    Ok((a.h_s / r.h_s - 1.0, a.t_s / r.t_s - 1.0))
+}
+
 /// `steps` with every count multiplied by `factor`: the same mesh, each step cut into
 /// `factor` (up to the rounding of the burn's spread by thrust).
 #[must_use]

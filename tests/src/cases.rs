@@ -122,6 +122,18 @@ pub fn synthetic() -> Vec<Case> {
     ]
 }
 
+/// The convergence set (8 rockets): [`synthetic`] without its 14 kg rocket, whose `t_S` error
+/// at 8 times [`crate::accuracy::ORDER_BASE`] (9e-12) comes too close to the reference's
+/// tolerance. Their fixed-step errors stay far above the reference's at every step count of
+/// the order check (1.3e-11 and more) and far below saturation.
+#[must_use]
+pub fn convergence_set() -> Vec<Case> {
+    synthetic()
+        .into_iter()
+        .filter(|c| c.mass_kg != 14.0)
+        .collect()
+}
+
 /// The transonic drag shape `Cd(M)/Cd` of the drag-shape check: flat to Mach 0.6, a rise to 2
 /// at Mach 1.1, 1.5 at Mach 2.
 ///
