@@ -12,7 +12,7 @@ use rocketgram_core::{
     GravityModel, LaunchSite, Model, Motor, Rocket, Steps, ThrustCurve,
 };
 use rocketgram_tests::accuracy::{rel, worst_errors};
-use rocketgram_tests::cases;
+use rocketgram_tests::cases::{self, Case};
 use rocketgram_tests::catalog;
 use rocketgram_tests::motors::{motor, sinking_spike, synthetic_j};
 use rocketgram_tests::reference::{RefAir, RefProblem, solve};
@@ -68,6 +68,7 @@ fn fm_closed_form_matches_adaptive_integration_with_propellant() {
             k,
             site_m: 0.0,
             g0: g,
+            inverse_square: false,
             air: RefAir::Constant,
             shape: None,
             coast_mass_kg: Some(mass - m_p),
@@ -523,17 +524,77 @@ fn curve_and_atmosphere_match_the_reference_on_catalogue_motors_a_to_o() {
     }
 }
 
-/// The light set (`rocketgram_tests::cases::light_set`): Mach 2–4.5, apexes up to 31 km,
-/// across the layer boundaries at 11 and 20 km. Outside the 1e-7 reference set; measured worst
-/// 5.7e-6 (the `O5280X` file of the AeroTech O5500, Mach 4.3 at burnout; 3.3e-7 with 112 coast
-/// steps), 6.2e-6 before coast steps were split at the layer boundaries (equal coast steps gave
-/// 2.4e-5, which this bound rejects).
+/// Markers around the accuracy table in `README.md`.
+const TABLE_BEGIN: &str =
+    "<!-- accuracy-table: written by the test readme_accuracy_table_is_measured -->";
+const TABLE_END: &str = "<!-- accuracy-table end -->";
+
+/// Every constant-`Cd` flight a chart can contain is within 1e-7 of the adaptive reference in
+/// `h_S` and `t_S`, on both gravity models and sites at 0 and 1400 m, and the README's accuracy
+/// table is this test's measurement: the synthetic set, the class set (120 rockets on 60
+/// catalogue motors of classes A–O), the light set (Mach 2–4.5, apexes to 31 km) and the
+/// chart-corner set (the lightest, least draggy rockets of the charts of classes G–O, and a
+/// sounding motor: Mach 1.2–5, apexes to 80 km). On a mismatch the message holds the table to
+/// paste.
 #[test]
-fn light_fast_rockets_stay_within_1e_5_of_the_reference() {
-    let cases = cases::light_set();
-    assert!(cases.len() >= 40, "{} cases", cases.len());
-    let w = worst_errors(&cases, &FlightConfig::new(Model::Atmosphere)).unwrap();
-    assert!(w.below(1e-5), "{w}");
+fn readme_accuracy_table_is_measured() {
+    let config = |model: Model, gravity: GravityModel| {
+        let mut c = FlightConfig::new(model);
+        c.gravity.model = gravity;
+        c
+    };
+    let (curve, atmosphere) = (
+        config(Model::Curve, GravityModel::Constant),
+        config(Model::Atmosphere, GravityModel::InverseSquare),
+    );
+    let atmosphere_constant_g = config(Model::Atmosphere, GravityModel::Constant);
+    let sets: [(&str, Vec<Case>, Vec<&FlightConfig>); 4] = [
+        ("synthetic", cases::synthetic(), vec![&curve, &atmosphere]),
+        (
+            "class set, A–O",
+            cases::class_set(),
+            vec![&curve, &atmosphere, &atmosphere_constant_g],
+        ),
+        (
+            "light set, Mach 2–4.5",
+            cases::light_set(),
+            vec![&atmosphere, &atmosphere_constant_g],
+        ),
+        (
+            "chart corners, Mach 1.2–5",
+            cases::chart_corner_set(),
+            vec![&curve, &atmosphere, &atmosphere_constant_g],
+        ),
+    ];
+    let mut table = String::from(
+        "| set | model | gravity | flights | worst h_S | median h_S | worst t_S | median t_S |\n\
+         |---|---|---|---|---|---|---|---|\n",
+    );
+    for (name, cases, configs) in &sets {
+        for c in configs {
+            let w = worst_errors(cases, c).unwrap();
+            assert!(
+                w.below(1e-7),
+                "{name}, {} / {}: {w}",
+                c.model,
+                c.gravity.model
+            );
+            table += &format!(
+                "| {name} | {} | {} | {} | {:.1e} | {:.1e} | {:.1e} | {:.1e} |\n",
+                c.model, c.gravity.model, w.flown, w.h_s, w.h_s_median, w.t_s, w.t_s_median
+            );
+        }
+    }
+    let readme = std::fs::read_to_string(crate::repo_root().join("README.md")).unwrap();
+    let shown = readme
+        .split_once(TABLE_BEGIN)
+        .and_then(|(_, rest)| rest.split_once(TABLE_END))
+        .map(|(t, _)| t.trim());
+    assert_eq!(
+        shown,
+        Some(table.trim()),
+        "README.md's accuracy table differs from the measurement; the measured table:\n{TABLE_BEGIN}\n{table}{TABLE_END}"
+    );
 }
 
 /// The rockets the `apex` bench times (`rocketgram_tests::cases::apex_cases`: the typical

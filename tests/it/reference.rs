@@ -14,6 +14,7 @@ fn reference_reproduces_the_vacuum_solution() {
         k: 0.0,
         site_m: 0.0,
         g0: 9.81,
+        inverse_square: false,
         air: RefAir::Constant,
         shape: None,
         coast_mass_kg: None,

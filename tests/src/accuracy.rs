@@ -25,6 +25,10 @@ pub struct Worst {
     pub t_s_case: String,
     /// Cases that reached an apex (the others agree with the reference that they do not).
     pub flown: usize,
+    /// Median relative error in `h_S` over the flown cases.
+    pub h_s_median: f64,
+    /// Median relative error in `t_S` over the flown cases.
+    pub t_s_median: f64,
 }
 
 impl Worst {
@@ -101,11 +105,16 @@ pub fn errors_against(
         h_s_case: String::new(),
         t_s_case: String::new(),
         flown: 0,
+        h_s_median: 0.0,
+        t_s_median: 0.0,
     };
+    let (mut all_h, mut all_t) = (Vec::new(), Vec::new());
     for (case, r) in cases.iter().zip(refs) {
         if let Some((a, r)) = check(case, r.as_ref(), config)? {
             w.flown += 1;
             let (eh, et) = (rel(a.h_s, r.h_s), rel(a.t_s, r.t_s));
+            all_h.push(eh);
+            all_t.push(et);
             if eh > w.h_s || w.h_s_case.is_empty() {
                 w.h_s = eh;
                 w.h_s_case = case.to_string();
@@ -116,7 +125,20 @@ pub fn errors_against(
             }
         }
     }
+    w.h_s_median = median(&mut all_h);
+    w.t_s_median = median(&mut all_t);
     Ok(w)
+}
+
+/// The median of `values` (the mean of the middle two for an even count; 0 for none).
+fn median(values: &mut [f64]) -> f64 {
+    values.sort_by(f64::total_cmp);
+    let n = values.len();
+    match n {
+        0 => 0.0,
+        _ if n % 2 == 1 => values[n / 2],
+        _ => 0.5 * (values[n / 2 - 1] + values[n / 2]),
+    }
 }
 
 /// Largest relative errors of the engine under `config` over `cases` against the adaptive

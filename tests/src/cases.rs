@@ -206,6 +206,73 @@ pub fn light_set() -> Vec<Case> {
     cases
 }
 
+/// The chart-corner set: the lightest, least draggy rockets the charts hold, where the
+/// engine's error is largest. On the class-G–O motors of [`catalog::class_motors`] at 0 and
+/// 1400 m, rockets of the default chart ranges ([`default_ranges`]) at the lightest mass and
+/// 5 and 15 % up the mass axis, with the smallest `K` and 10 % up the (log) `K` axis; and on
+/// the synthetic [`motors::sounding`] motor, 1.3 and 1.6 times its loaded mass with `K` from
+/// 1e-3 to 4e-3 kg/m. Kept where the flight (default `atmosphere` model) reaches an apex above
+/// Mach 1.2, at most Mach 5 and at most 80 km.
+///
+/// # Panics
+/// When the catalogue is missing.
+#[must_use]
+pub fn chart_corner_set() -> Vec<Case> {
+    let config = FlightConfig::new(Model::Atmosphere);
+    let keep = |case: Case| -> Option<Case> {
+        let a = case
+            .flight_model(&config)
+            .ok()?
+            .apex(case.mass_kg, case.k_kg_m)
+            .ok()?;
+        let fast = a.status == rocketgram_core::FlightStatus::Apex
+            && a.max_mach > 1.2
+            && a.max_mach <= 5.0
+            && a.h_s <= 80e3;
+        fast.then_some(case)
+    };
+    let mut cases = Vec::new();
+    for m in catalog::class_motors() {
+        if !"GHIJKLMNO".contains(m.curve.impulse_class().to_string().as_str()) {
+            continue;
+        }
+        for site_m in [0.0, 1400.0] {
+            let site = LaunchSite {
+                altitude_m: site_m,
+                temperature_offset_k: 0.0,
+            };
+            let Ok(model) = FlightModel::new(m, &site, &config) else {
+                continue;
+            };
+            let ((m_lo, m_hi), (k_lo, k_hi)) = default_ranges(m, &model);
+            for (mass_share, k_share) in [(0.0, 0.0), (0.05, 0.0), (0.0, 0.1), (0.15, 0.1)] {
+                let case = Case {
+                    motor: m.clone(),
+                    mass_kg: m_lo + mass_share * (m_hi - m_lo),
+                    k_kg_m: k_lo * (k_hi / k_lo).powf(k_share),
+                    site_m,
+                };
+                cases.extend(keep(case));
+            }
+        }
+    }
+    let sounding = motors::sounding();
+    for site_m in [0.0, 1400.0] {
+        for mass_factor in [1.3, 1.6] {
+            for k in [1e-3, 2e-3, 4e-3] {
+                let case = Case {
+                    motor: sounding.clone(),
+                    mass_kg: mass_factor * sounding.loaded_mass_kg,
+                    k_kg_m: k,
+                    site_m,
+                };
+                cases.extend(keep(case));
+            }
+        }
+    }
+    cases
+}
+
 /// Manufacturer of every bench motor, and the folder of the `catalogue` bench.
 pub const MANUFACTURER: &str = "AeroTech";
 

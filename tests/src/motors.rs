@@ -82,6 +82,19 @@ pub fn two_pulse() -> Motor {
     )
 }
 
+/// A sounding-rocket motor: 4.5 kN falling to 3.5 kN over 8 s (about 32 kN s, an O), 16 kg
+/// propellant, 22 kg loaded: light rockets on it reach Mach 4–5 and apexes of 50–80 km, the
+/// top of what the charts' atmosphere (86 km) holds.
+#[must_use]
+pub fn sounding() -> Motor {
+    motor(
+        &[(0.0, 0.0), (0.1, 4500.0), (8.0, 3500.0), (8.3, 0.0)],
+        16.0,
+        22.0,
+        &[],
+    )
+}
+
 /// A 100 N spike for 0.1 s, then a 1 N sustain until 5 s: a 1 kg rocket lifts off and falls
 /// back while still burning; 10 g propellant, 50 g loaded.
 #[must_use]

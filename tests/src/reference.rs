@@ -8,14 +8,14 @@
 //! US76 densities to 1e-4; and against the `fm` closed form with propellant to 1e-9
 //! (`tests/it/flight.rs`, `fm_closed_form_matches_adaptive_integration_with_propellant`).
 
-use rocketgram_core::{FlightConfig, Model, Motor};
+use rocketgram_core::{FlightConfig, GravityModel, Model, Motor};
 
 /// Which physics the reference integrates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RefAir {
-    /// Constant density and constant gravity `g0`.
+    /// Constant density.
     Constant,
-    /// US76 density ratio above the site and `g0 (r0/(r0+z))^2`.
+    /// The US76 density ratio above the site.
     Standard,
 }
 
@@ -34,6 +34,8 @@ pub struct RefProblem {
     pub site_m: f64,
     /// `g0`.
     pub g0: f64,
+    /// Whether gravity falls as `g0 (r0/(r0+z))^2` (else it is `g0` everywhere).
+    pub inverse_square: bool,
     /// Air model.
     pub air: RefAir,
     /// Optional drag shape `(Mach, factor)`.
@@ -112,12 +114,12 @@ fn segment_impulse(w: &[(f64, f64)]) -> f64 {
 impl RefProblem {
     /// The reference problem of a motor flown as `config` says: its curve and propellant, the
     /// rocket `(mass_kg, k)` at a site `site_m` above sea level (standard day), `g0` and the drag
-    /// shape of `config`, constant air for `fm`/`curve` and US76 with inverse-square gravity
-    /// for `atmosphere`. For `fm` use [`RefProblem::fm`] instead.
+    /// shape of `config`, constant air for `fm`/`curve` and US76 for `atmosphere`, and the
+    /// gravity model of `config`. For `fm` use [`RefProblem::fm`] instead.
     ///
     /// # Panics
-    /// When `config` asks for what the reference does not model: the `fm` level, a set density,
-    /// or a gravity model other than its level's default.
+    /// When `config` asks for what the reference does not model: the `fm` level or a set
+    /// density.
     #[must_use]
     pub fn of(motor: &Motor, mass_kg: f64, k: f64, site_m: f64, config: &FlightConfig) -> Self {
         assert!(
@@ -127,11 +129,6 @@ impl RefProblem {
         assert!(
             config.density_kg_m3.is_none(),
             "the reference uses the site's standard density"
-        );
-        assert_eq!(
-            config.gravity.model,
-            config.model.default_gravity(),
-            "the reference's gravity is its level's default"
         );
         let c = &motor.curve;
         Self {
@@ -146,6 +143,7 @@ impl RefProblem {
             k,
             site_m,
             g0: config.gravity.g0_m_s2,
+            inverse_square: config.gravity.model == GravityModel::InverseSquare,
             air: match config.model {
                 Model::Atmosphere => RefAir::Standard,
                 Model::Fm | Model::Curve => RefAir::Constant,
@@ -170,6 +168,7 @@ impl RefProblem {
             k,
             site_m: 0.0,
             g0,
+            inverse_square: false,
             air: RefAir::Constant,
             shape: None,
             coast_mass_kg: Some(mass_kg - m_p),
@@ -178,20 +177,12 @@ impl RefProblem {
 
     fn accel(&self, thrust: f64, mass: f64, h: f64, v: f64) -> f64 {
         let z = self.site_m + h;
-        let (g, ratio, sound) = match self.air {
-            RefAir::Constant => (
-                self.g0,
-                1.0,
-                (1.4 * R_STAR / M0 * us76(self.site_m).0).sqrt(),
-            ),
+        let g = self.gravity(z);
+        let (ratio, sound) = match self.air {
+            RefAir::Constant => (1.0, (1.4 * R_STAR / M0 * us76(self.site_m).0).sqrt()),
             RefAir::Standard => {
-                let q = R0 / (R0 + z);
                 let (t, rho) = us76(z);
-                (
-                    self.g0 * q * q,
-                    rho / us76(self.site_m).1,
-                    (1.4 * R_STAR / M0 * t).sqrt(),
-                )
+                (rho / us76(self.site_m).1, (1.4 * R_STAR / M0 * t).sqrt())
             }
         };
         let f = self
@@ -201,11 +192,18 @@ impl RefProblem {
         (thrust - 0.5 * self.k * ratio * f * v * v.abs()) / mass - g
     }
 
-    fn g_pad(&self) -> f64 {
-        match self.air {
-            RefAir::Constant => self.g0,
-            RefAir::Standard => self.g0 * (R0 / (R0 + self.site_m)).powi(2),
+    /// Gravity at altitude `z` above sea level.
+    fn gravity(&self, z: f64) -> f64 {
+        if self.inverse_square {
+            let q = R0 / (R0 + z);
+            self.g0 * q * q
+        } else {
+            self.g0
         }
+    }
+
+    fn g_pad(&self) -> f64 {
+        self.gravity(self.site_m)
     }
 }
 

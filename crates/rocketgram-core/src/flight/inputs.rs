@@ -204,14 +204,14 @@ impl Default for Steps {
     /// The counts that keep every flight a chart can contain within 1e-7 relative of the
     /// adaptive reference (`tests/src/reference.rs`) in `h_S` and `t_S`, up to Mach 5 and
     /// 80 km (the reference tests of `tests/it/flight.rs`): 3 steps per segment, at least 70
-    /// over the burn, 84 coast steps.
+    /// over the burn, 88 coast steps.
     /// `burn_min` is what makes the bound hold for curves with long segments; measurements in
     /// `benches/README.md`.
     fn default() -> Self {
         Self {
             per_segment: 3,
             burn_min: 70,
-            coast: 84,
+            coast: 88,
         }
     }
 }
