@@ -148,12 +148,13 @@ fn curve_and_atmosphere_match_the_reference_on_synthetic_curves() {
     }
 }
 
+/// Drag tables: the transonic test table and a digitised 17-point table whose every point is a
+/// kink of `Cd(M)`, flown through them: within 1e-7 of the reference (which steps onto no kink
+/// but controls its error to 1e-12), because the engine splits each step at the kinks it
+/// crosses (`flight/kinks.rs`); the digitised-table set is also in the README's accuracy table.
+/// Measured: transonic 5.0e-8 (`atmosphere` `h_S`), digitised set in the README.
 #[test]
-fn drag_shape_matches_the_reference() {
-    // A transonic rise: the kinks of the linear table are not step boundaries (they move with
-    // m and K), so RK4 loses order on the steps that cross one: the default n gives ~1e-4, not
-    // 1e-7 (measured: curve 5.2e-5 at n, 1.3e-6 at 8n; atmosphere 1.7e-5 -> 1.5e-6; irregular
-    // because the kink positions move relative to the steps). Check both levels (>= 5x at 8n).
+fn drag_table_flights_match_the_reference() {
     let cases = cases::transonic();
     for m in [Model::Curve, Model::Atmosphere] {
         let config = FlightConfig {
@@ -171,17 +172,9 @@ fn drag_shape_matches_the_reference() {
             a.max_mach
         );
         let w = worst_errors(&cases, &config).unwrap();
-        assert!(w.below(2e-4), "{m:?}: {w}");
-        let finer = FlightConfig {
-            steps: rocketgram_tests::accuracy::scaled(Steps::default(), 8),
-            ..config
-        };
-        let w8 = worst_errors(&cases, &finer).unwrap();
-        assert!(
-            w8.h_s < w.h_s / 5.0 && w8.t_s < w.t_s / 5.0,
-            "{m:?}: {w} -> {w8}"
-        );
+        assert!(w.below(1e-7), "{m:?}: {w}");
     }
+    assert!(cases::drag_table_set().len() >= 10);
 }
 
 #[test]
@@ -530,12 +523,12 @@ const TABLE_BEGIN: &str =
 const TABLE_END: &str = "<!-- accuracy-table end -->";
 
 /// Every constant-`Cd` flight a chart can contain is within 1e-7 of the adaptive reference in
-/// `h_S` and `t_S`, on both gravity models and sites at 0 and 1400 m, and the README's accuracy
-/// table is this test's measurement: the synthetic set, the class set (120 rockets on 60
-/// catalogue motors of classes A–O), the light set (Mach 2–4.5, apexes to 31 km) and the
-/// chart-corner set (the lightest, least draggy rockets of the charts of classes G–O, and a
-/// sounding motor: Mach 1.2–5, apexes to 80 km). On a mismatch the message holds the table to
-/// paste.
+/// `h_S` and `t_S`, on both gravity models and sites at 0 and 1400 m, and so are flights with
+/// a digitised `Cd(M)` table; the README's accuracy table is this test's measurement: the
+/// synthetic set, the class set (120 rockets on 60 catalogue motors of classes A–O), the light
+/// set (Mach 2–4.5, apexes to 31 km), the chart-corner set (the lightest, least draggy rockets
+/// of the charts of classes G–O, and a sounding motor: Mach 1.2–5, apexes to 80 km) and the
+/// drag-table set. On a mismatch the message holds the table to paste.
 #[test]
 fn readme_accuracy_table_is_measured() {
     let config = |model: Model, gravity: GravityModel| {
@@ -548,7 +541,12 @@ fn readme_accuracy_table_is_measured() {
         config(Model::Atmosphere, GravityModel::InverseSquare),
     );
     let atmosphere_constant_g = config(Model::Atmosphere, GravityModel::Constant);
-    let sets: [(&str, Vec<Case>, Vec<&FlightConfig>); 4] = [
+    let with_table = |c: &FlightConfig| FlightConfig {
+        drag_shape: Some(cases::digitised_drag_table()),
+        ..c.clone()
+    };
+    let (curve_table, atmosphere_table) = (with_table(&curve), with_table(&atmosphere));
+    let sets: [(&str, Vec<Case>, Vec<&FlightConfig>); 5] = [
         ("synthetic", cases::synthetic(), vec![&curve, &atmosphere]),
         (
             "class set, A–O",
@@ -564,6 +562,11 @@ fn readme_accuracy_table_is_measured() {
             "chart corners, Mach 1.2–5",
             cases::chart_corner_set(),
             vec![&curve, &atmosphere, &atmosphere_constant_g],
+        ),
+        (
+            "17-point Cd(Mach) table, Mach 0.9–4",
+            cases::drag_table_set(),
+            vec![&curve_table, &atmosphere_table],
         ),
     ];
     let mut table = String::from(

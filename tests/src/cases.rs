@@ -206,6 +206,69 @@ pub fn light_set() -> Vec<Case> {
     cases
 }
 
+/// A drag table as digitised from a plot of a slender rocket's `Cd(M)` (17 points, factors
+/// relative to the low-Mach `Cd`): flat to Mach 0.7, the transonic rise to 1.72 at Mach 1.1,
+/// the supersonic decline to 0.95 at Mach 4; every point is a kink of the piecewise linear
+/// `Cd(M)`.
+#[must_use]
+pub fn digitised_drag_table() -> DragShape {
+    DragShape::new(&[
+        (0.0, 1.0),
+        (0.3, 0.98),
+        (0.5, 0.97),
+        (0.7, 1.0),
+        (0.8, 1.05),
+        (0.9, 1.2),
+        (0.95, 1.45),
+        (1.0, 1.6),
+        (1.05, 1.7),
+        (1.1, 1.72),
+        (1.2, 1.68),
+        (1.4, 1.58),
+        (1.6, 1.48),
+        (2.0, 1.33),
+        (2.5, 1.18),
+        (3.0, 1.08),
+        (4.0, 0.95),
+    ])
+    .expect("a sorted table")
+}
+
+/// The drag-table set: rockets on the class-H–M motors of [`catalog::class_motors`] that fly
+/// through the [`digitised_drag_table`]'s kinks: thrust-to-weight 10 and 25, one motor
+/// diameter, `Cd = 0.4`, at 0 and 1400 m (at least 1.2 times the loaded motor), kept where
+/// the flight with that table (default `atmosphere`) goes above Mach 0.9 and stays below Mach 4.
+///
+/// # Panics
+/// When the catalogue is missing.
+#[must_use]
+pub fn drag_table_set() -> Vec<Case> {
+    let config = FlightConfig {
+        drag_shape: Some(digitised_drag_table()),
+        ..FlightConfig::new(Model::Atmosphere)
+    };
+    let mut cases = Vec::new();
+    for m in catalog::class_motors() {
+        if !"HIJKLM".contains(m.curve.impulse_class().to_string().as_str()) {
+            continue;
+        }
+        for (ttw, site_m) in [(10.0, 0.0), (25.0, 1400.0)] {
+            let case = Case::sized(m, ttw, 1.2, m.diameter_m, 0.4, site_m);
+            let Ok(model) = case.flight_model(&config) else {
+                continue;
+            };
+            if let Ok(a) = model.apex(case.mass_kg, case.k_kg_m)
+                && a.status == rocketgram_core::FlightStatus::Apex
+                && a.max_mach > 0.9
+                && a.max_mach < 4.0
+            {
+                cases.push(case);
+            }
+        }
+    }
+    cases
+}
+
 /// The chart-corner set: the lightest, least draggy rockets the charts hold, where the
 /// engine's error is largest. On the class-G–O motors of [`catalog::class_motors`] at 0 and
 /// 1400 m, rockets of the default chart ranges ([`default_ranges`]) at the lightest mass and

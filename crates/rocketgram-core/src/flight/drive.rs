@@ -8,11 +8,12 @@
 //! operations of a one-lane flight with its `(m, K)`, so lanes are bit-identical to single
 //! flights (test `lockstep_lanes_are_bit_identical_to_single_apex_calls`).
 
-use super::air::{Environment, StageAir, StageMass, acceleration};
+use super::air::{Environment, StageAir, StageMass};
+use super::kinks::{Kinks, bracket, first_upward_root};
 use super::mesh::{BurnSteps, CoastMesh};
 use super::model::FlightModel;
 use super::outputs::{Apex, FlightStatus, Sample};
-use super::rk4::StepAir;
+use super::rk4::{Stages, StepAir};
 use crate::closed_form;
 use crate::error::{Error, Result};
 
@@ -128,23 +129,6 @@ enum FineStep {
     Again(f64),
     /// Converged (or failed).
     Done(Result<ApexFound>),
-}
-
-/// The first `tau` in `[0, len]` where `a tau^2 + b tau + c` crosses zero upwards (`c <= 0`).
-fn first_upward_root(a: f64, b: f64, c: f64, len: f64) -> Option<f64> {
-    let disc = b * b - 4.0 * a * c;
-    if disc.is_nan() || disc < 0.0 {
-        return None;
-    }
-    let q = -0.5 * (b + disc.sqrt().copysign(b));
-    let (r1, r2) = (q / a, c / q);
-    let (lo, hi) = if r1 <= r2 { (r1, r2) } else { (r2, r1) };
-    let upward = |r: f64| 2.0 * a * r + b > 0.0;
-    let slack = 1e-12 * len;
-    [lo, hi]
-        .into_iter()
-        .find(|&r| r >= -slack && r <= len + slack && upward(r))
-        .map(|r| r.clamp(0.0, len))
 }
 
 impl FlightModel {
@@ -282,12 +266,31 @@ impl FlightModel {
         let mut air = pad;
         let mut ended: [Option<Result<Burnout>>; N] = std::array::from_fn(|_| None);
         let mut running = N;
+        let kinks = self.kinks::<STANDARD_AIR>();
+        let mut layer = [bracket(kinks.heights_m, 0.0); N];
         for step in BurnSteps::new(&self.segments, m, self.mass_per_impulse, j0, tau0) {
             let dt = step.dt;
+            let stages = |a: f64, b: f64| step.stages_between(a, b);
             match K::AIR {
                 StageAir::Linearised => {
+                    let (h0, v0) = (h, v);
                     let dts = (&[dt; N], &[step.dt_next; N]);
                     air.step(envs, (&mut h, &mut v), dts, step.stages);
+                    {
+                        for l in 0..N {
+                            if ended[l].is_none() {
+                                let start = (h0[l], v0[l]);
+                                (h[l], v[l]) = self.split_at_kinks(
+                                    (&envs[l], &kinks),
+                                    (&mut air, l),
+                                    (start, (h[l], v[l])),
+                                    (dt, step.dt_next),
+                                    &stages,
+                                    &mut layer[l],
+                                );
+                            }
+                        }
+                    }
                 }
                 StageAir::Constant => {
                     for l in 0..N {
@@ -299,7 +302,15 @@ impl FlightModel {
                 StageAir::Exact => {
                     for l in 0..N {
                         if ended[l].is_none() {
-                            (h[l], v[l]) = envs[l].step_exact((h[l], v[l]), dt, step.stages);
+                            let start = (h[l], v[l]);
+                            let end = envs[l].step_exact(start, dt, step.stages);
+                            (h[l], v[l]) = if kinks.crossed(&envs[l], start, end) {
+                                kinks
+                                    .split(&envs[l], (start, end), dt, &stages)
+                                    .unwrap_or(end)
+                            } else {
+                                end
+                            };
                         }
                     }
                 }
@@ -429,26 +440,44 @@ impl FlightModel {
         let mut v: [f64; N] = std::array::from_fn(|l| if active[l] { vb[l] } else { 0.0 });
         let mut dt: [f64; N] = std::array::from_fn(|l| mesh[l].first());
         let mut air = StepAir::new(envs, &h, &v, &dt);
-        let mut layer = h.map(|h| self.layer_of(h));
+        let kinks = self.kinks::<STANDARD_AIR>();
+        let mut layer = h.map(|h| bracket(kinks.heights_m, h));
         let mut elapsed = 0.0;
         let mut max_v_dt = [0.0_f64; N];
+        let stages = |_: f64, _: f64| [coast; 3];
         for _ in 0..n {
             let dt_next = std::array::from_fn(|l| mesh[l].next(dt[l]));
             for l in 0..N {
                 max_v_dt[l] = max_v_dt[l].max(v[l].abs() * dt[l]);
             }
             match K::AIR {
-                StageAir::Linearised => self.coast_step(
-                    envs,
-                    &mut air,
-                    (&mut h, &mut v),
-                    (&dt, &dt_next),
-                    coast,
-                    &mut layer,
-                ),
+                StageAir::Linearised => {
+                    let (h0, v0) = (h, v);
+                    air.step(envs, (&mut h, &mut v), (&dt, &dt_next), [coast; 3]);
+                    {
+                        for l in 0..N {
+                            (h[l], v[l]) = self.split_at_kinks(
+                                (&envs[l], &kinks),
+                                (&mut air, l),
+                                ((h0[l], v0[l]), (h[l], v[l])),
+                                (dt[l], dt_next[l]),
+                                &stages,
+                                &mut layer[l],
+                            );
+                        }
+                    }
+                }
                 StageAir::Exact => {
                     for l in 0..N {
-                        (h[l], v[l]) = envs[l].step_exact((h[l], v[l]), dt[l], [coast; 3]);
+                        let start = (h[l], v[l]);
+                        let end = envs[l].step_exact(start, dt[l], [coast; 3]);
+                        (h[l], v[l]) = if kinks.crossed(&envs[l], start, end) {
+                            kinks
+                                .split(&envs[l], (start, end), dt[l], &stages)
+                                .unwrap_or(end)
+                        } else {
+                            end
+                        };
                     }
                 }
                 StageAir::Constant => {
@@ -473,66 +502,45 @@ impl FlightModel {
         std::array::from_fn(|l| self.coast_end(h[l], v[l]).map(|hv| (hv, max_v_dt[l])))
     }
 
-    /// The layer bracket `(below, above)` of height `h`: the nearest boundaries below and
-    /// above it (infinite past the last), see [`Self::coast_step`].
-    fn layer_of(&self, h: f64) -> (f64, f64) {
-        let b = &self.layer_boundaries_h_m;
-        let i = b.partition_point(|&x| x <= h);
-        (
-            i.checked_sub(1).map_or(f64::NEG_INFINITY, |j| b[j]),
-            b.get(i).copied().unwrap_or(f64::INFINITY),
-        )
+    /// The kinks of this model's flights ([`Kinks`]).
+    fn kinks<const STANDARD_AIR: bool>(&self) -> Kinks<'_> {
+        Kinks {
+            heights_m: if STANDARD_AIR {
+                &self.layer_boundaries_h_m
+            } else {
+                &[]
+            },
+            machs: self.drag_shape.as_ref().map_or(&[], |s| s.machs()),
+        }
     }
 
-    /// One linearised-air coast step of `N` lanes, as [`StepAir::step`], except that a lane
-    /// whose step crossed a layer boundary of the atmosphere takes it again as two exact-air
-    /// steps, split where it reaches the boundary.
-    ///
-    /// The density's slope jumps at a boundary (the lapse rate changes), and an RK4 step across
-    /// the jump loses its order by an amount that depends on where in the step the jump falls;
-    /// split, the coast converges at fourth order (test
-    /// `light_fast_rockets_stay_within_1e_5_of_the_reference`). The split time comes from the
-    /// quadratic `h + v t + a t^2 / 2`, so the jump falls within the quadratic's miss of a
-    /// node, where its effect is third order in the miss. The lane's air for the next step is
-    /// then looked up afresh. `layer` carries each lane's bracket ([`Self::layer_of`]); the
-    /// check costs two comparisons per lane and step.
+    /// After a linearised-air step of lane `l` from `start` to `end`: the lane's state, taken
+    /// again split at its kinks ([`Kinks::split`]) if the step left the lane's layer bracket
+    /// `layer` or changed the sign of the velocity, with the lane's air for the next step
+    /// (`dt_next` long) looked up afresh. The check costs three comparisons per lane and step;
+    /// `layer` follows the lane.
     #[inline(always)]
-    fn coast_step<const STANDARD_AIR: bool, const N: usize>(
+    fn split_at_kinks<const STANDARD_AIR: bool, const N: usize>(
         &self,
-        envs: &[Environment<'_, STANDARD_AIR>; N],
-        air: &mut StepAir<N>,
-        (h, v): (&mut [f64; N], &mut [f64; N]),
-        (dt, dt_next): (&[f64; N], &[f64; N]),
-        coast: StageMass,
-        layer: &mut [(f64, f64); N],
-    ) {
-        let (h0, v0) = (*h, *v);
-        air.step(envs, (h, v), (dt, dt_next), [coast; 3]);
-        if !STANDARD_AIR {
-            return;
+        (env, kinks): (&Environment<'_, STANDARD_AIR>, &Kinks<'_>),
+        (air, l): (&mut StepAir<N>, usize),
+        (start, end): ((f64, f64), (f64, f64)),
+        (dt, dt_next): (f64, f64),
+        stages: &dyn Fn(f64, f64) -> Stages,
+        layer: &mut (f64, f64),
+    ) -> (f64, f64) {
+        let (below, above) = *layer;
+        if end.0 < above && end.0 >= below && (end.1 > 0.0) == (start.1 > 0.0) {
+            return end;
         }
-        for l in 0..N {
-            let (below, above) = layer[l];
-            if h[l] < above && h[l] >= below {
-                continue;
-            }
-            // Crossed in this step (or already passed by a hair in the last one): where the
-            // quadratic reaches the boundary, rising or falling.
-            let env = &envs[l];
-            let (h0, v0, dt) = (h0[l], v0[l], dt[l]);
-            let b = if h[l] >= above { above } else { below };
-            let a = acceleration(env.air(h0, v0), coast, v0);
-            let t = first_upward_root(0.5 * a, v0, h0 - b, dt)
-                .or_else(|| first_upward_root(-0.5 * a, -v0, b - h0, dt));
-            if let Some(t) = t.filter(|&t| t > 0.0 && t < dt) {
-                let hv = env.step_exact((h0, v0), t, [coast; 3]);
-                (h[l], v[l]) = env.step_exact(hv, dt - t, [coast; 3]);
-                let envs = std::array::from_ref(env);
-                let fresh = StepAir::new(envs, &[h[l]], &[v[l]], &[dt_next[l]]);
-                air.set_lane_from(l, &fresh, 0);
-            }
-            layer[l] = self.layer_of(h[l]);
+        let mut hv = end;
+        if let Some(split) = kinks.split(env, (start, end), dt, stages) {
+            hv = split;
+            let fresh = StepAir::new(std::array::from_ref(env), &[hv.0], &[hv.1], &[dt_next]);
+            air.set_lane_from(l, &fresh, 0);
         }
+        *layer = bracket(kinks.heights_m, hv.0);
+        hv
     }
 
     /// The end of a coast integration, or the error if it diverged.

@@ -155,6 +155,12 @@ impl DragShape {
         })
     }
 
+    /// The table's Mach numbers, ascending (where `Cd(M)` has its kinks).
+    #[must_use]
+    pub fn machs(&self) -> &[f64] {
+        &self.mach
+    }
+
     /// The `(Mach, factor)` points.
     pub fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
         self.mach.iter().copied().zip(self.factor.iter().copied())

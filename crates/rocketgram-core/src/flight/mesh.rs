@@ -98,7 +98,13 @@ impl CoastMesh {
 }
 
 /// One step of the burn ([`BurnSteps`]).
-pub(super) struct BurnStep {
+pub(super) struct BurnStep<'a> {
+    /// The segment the step is on, the time into it where the step starts, and what the
+    /// stage masses need (liftoff mass, propellant per impulse).
+    segment: &'a Segment,
+    tau: f64,
+    m: f64,
+    mass_per_impulse: f64,
     /// Start and end of the step, s from ignition.
     pub(super) t_begin: f64,
     pub(super) t_end: f64,
@@ -107,6 +113,17 @@ pub(super) struct BurnStep {
     pub(super) dt_next: f64,
     /// The stage masses at the start, middle and end of the step.
     pub(super) stages: Stages,
+}
+
+impl BurnStep<'_> {
+    /// The stage masses of the part of the step from `a` to `b` (s into the step).
+    pub(super) fn stages_between(&self, a: f64, b: f64) -> Stages {
+        let at = |x: f64| {
+            self.segment
+                .stage_mass(self.m, self.mass_per_impulse, self.tau + x)
+        };
+        [at(a), at(0.5 * (a + b)), at(b)]
+    }
 }
 
 /// The steps of a burn from liftoff: `steps` equal steps on each segment (on the first, over
@@ -184,18 +201,18 @@ impl<'a> BurnSteps<'a> {
     }
 }
 
-impl Iterator for BurnSteps<'_> {
-    type Item = BurnStep;
+impl<'a> Iterator for BurnSteps<'a> {
+    type Item = BurnStep<'a>;
 
     #[inline(always)]
-    fn next(&mut self) -> Option<BurnStep> {
+    fn next(&mut self) -> Option<BurnStep<'a>> {
         while self.k == self.n {
             if self.j >= self.segments.len() {
                 return None;
             }
             self.enter(self.j + 1, 0.0);
         }
-        let s = &self.segments[self.j];
+        let s: &'a Segment = &self.segments[self.j];
         let (k, start, dt) = (self.k, self.start, self.dt);
         let tau = start + f64::from(k) * dt;
         let (tau_e, dt_next) = if k + 1 == s.steps {
@@ -212,6 +229,10 @@ impl Iterator for BurnSteps<'_> {
         self.at_start = end;
         self.k += 1;
         Some(BurnStep {
+            segment: s,
+            tau,
+            m: self.m,
+            mass_per_impulse: self.mass_per_impulse,
             t_begin: s.t0 + tau,
             t_end: s.t0 + tau_e,
             dt,

@@ -21,11 +21,13 @@
 //! | `air.rs` | gravity and drag at a height, exact or linearised |
 //! | `rk4.rs` | the three RK4 kernels (exact, constant and linearised air) |
 //! | `mesh.rs` | where the steps fall: burn steps on the curve's segments, the graded coast |
+//! | `kinks.rs` | steps split at the atmosphere's layer boundaries and a drag table's Mach points |
 //! | `drive.rs` | the one driver: burn, coast and Newton apex search for `N` lanes; a single flight is one lane |
 
 mod air;
 mod drive;
 mod inputs;
+mod kinks;
 mod mesh;
 mod model;
 mod outputs;
