@@ -234,7 +234,7 @@ impl Marching<'_> {
 }
 
 /// Regula falsi (Anderson–Björck variant) on `[a, b]` with `g(a)`, `g(b)` of opposite signs.
-fn illinois(
+fn anderson_bjorck(
     g: &dyn Fn(f64) -> Option<f64>,
     a: f64,
     b: f64,
@@ -331,7 +331,7 @@ fn refine_along(
                 return Some(at(l1));
             }
             if (gl1 > 0.0) != (gl0 > 0.0) {
-                return illinois(&g, l0, l1, gl0, gl1, tol).map(at);
+                return anderson_bjorck(&g, l0, l1, gl0, gl1, tol).map(at);
             }
             let next = l1 - gl1 * (l1 - l0) / (gl1 - gl0);
             (l0, gl0) = (l1, gl1);
@@ -357,7 +357,7 @@ fn refine_along(
                 } else {
                     (l, 0.0, gl, g0)
                 };
-                return illinois(&g, a, b, ga, gb, tol).map(at);
+                return anderson_bjorck(&g, a, b, ga, gb, tol).map(at);
             }
         }
         if reach >= max_reach || (reach >= fwd && reach >= back) {

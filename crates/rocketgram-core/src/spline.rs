@@ -4,14 +4,15 @@
 //! `s_0 = 0, s_{i+1} = s_i + |P_{i+1} - P_i|`. Each coordinate is a C² cubic spline in `s` with
 //! not-a-knot end conditions (it reproduces any cubic exactly, which natural end conditions do
 //! not: their zero curvature at the ends bends the line where it leaves the chart). The slopes
-//! `P'(s_i)` solve one tridiagonal system for both coordinates (nalgebra LU). Segment `i` is the
+//! `P'(s_i)` solve one tridiagonal system for both coordinates (the Thomas algorithm, `O(n)`:
+//! the not-a-knot end rows are tridiagonal too). Segment `i` is the
 //! Bézier curve with control points (physics.md §6, not the paper's swapped formula)
 //!
 //! ```text
 //! B0 = P_i,  B1 = P_i + h/3 P'(s_i),  B2 = P_{i+1} - h/3 P'(s_{i+1}),  B3 = P_{i+1},  h = s_{i+1} - s_i.
 //! ```
 
-use nalgebra::{DMatrix, Dyn, OMatrix, U2};
+use nalgebra::{DVector, Dyn, OMatrix, U2};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -49,7 +50,12 @@ fn knot_slopes(params: &[f64], values: &OMatrix<f64, Dyn, U2>) -> Result<OMatrix
     let n = params.len();
     let h: Vec<f64> = params.windows(2).map(|w| w[1] - w[0]).collect();
     let delta = |i: usize, c: usize| (values[(i + 1, c)] - values[(i, c)]) / h[i];
-    let mut a = DMatrix::<f64>::zeros(n, n);
+    // The three diagonals: row i is `lower[i] x[i-1] + diag[i] x[i] + upper[i] x[i+1]`.
+    let (mut lower, mut diag, mut upper) = (
+        DVector::<f64>::zeros(n),
+        DVector::<f64>::zeros(n),
+        DVector::<f64>::zeros(n),
+    );
     let mut rhs = OMatrix::<f64, Dyn, U2>::zeros(n);
     if n == 2 {
         for c in 0..2 {
@@ -72,29 +78,69 @@ fn knot_slopes(params: &[f64], values: &OMatrix<f64, Dyn, U2>) -> Result<OMatrix
     }
     // Interior rows: C² continuity at knot i.
     for i in 1..n - 1 {
-        a[(i, i - 1)] = h[i];
-        a[(i, i)] = 2.0 * (h[i - 1] + h[i]);
-        a[(i, i + 1)] = h[i - 1];
+        lower[i] = h[i];
+        diag[i] = 2.0 * (h[i - 1] + h[i]);
+        upper[i] = h[i - 1];
         for c in 0..2 {
             rhs[(i, c)] = 3.0 * (h[i] * delta(i - 1, c) + h[i - 1] * delta(i, c));
         }
     }
     // Not-a-knot ends: the third derivative is continuous at the second and last-but-one knot.
     let (h0, h1) = (h[0], h[1]);
-    a[(0, 0)] = h1;
-    a[(0, 1)] = h0 + h1;
+    diag[0] = h1;
+    upper[0] = h0 + h1;
     let (hl, hm) = (h[n - 2], h[n - 3]);
-    a[(n - 1, n - 2)] = hl + hm;
-    a[(n - 1, n - 1)] = hm;
+    lower[n - 1] = hl + hm;
+    diag[n - 1] = hm;
     for c in 0..2 {
         rhs[(0, c)] =
             ((h0 + 2.0 * (h0 + h1)) * h1 * delta(0, c) + h0 * h0 * delta(1, c)) / (h0 + h1);
         rhs[(n - 1, c)] =
             (hl * hl * delta(n - 3, c) + (2.0 * (hm + hl) + hl) * hm * delta(n - 2, c)) / (hm + hl);
     }
-    a.lu().solve(&rhs).ok_or_else(|| Error::InvalidSpline {
+    solve_tridiagonal(&lower, &mut diag, &upper, rhs).ok_or_else(|| Error::InvalidSpline {
         reason: "the spline's linear system is singular".to_owned(),
     })
+}
+
+/// Solves the tridiagonal system `(lower, diag, upper) x = rhs` for both columns of `rhs` by
+/// the Thomas algorithm (elimination without pivoting, `O(n)`): stable for the spline's
+/// system, whose interior rows are diagonally dominant and whose first elimination step turns
+/// the not-a-knot row's pivot `h1` into `h0 + h1 > 0` (tests `reproduces_any_cubic_exactly`,
+/// `tridiagonal_solve_equals_a_dense_lu`).
+/// `None` where a pivot is zero or not finite.
+fn solve_tridiagonal(
+    lower: &DVector<f64>,
+    diag: &mut DVector<f64>,
+    upper: &DVector<f64>,
+    mut rhs: OMatrix<f64, Dyn, U2>,
+) -> Option<OMatrix<f64, Dyn, U2>> {
+    let n = diag.len();
+    for i in 1..n {
+        let pivot = diag[i - 1];
+        if !(pivot.is_finite() && pivot != 0.0) {
+            return None;
+        }
+        let factor = lower[i] / pivot;
+        diag[i] -= factor * upper[i - 1];
+        for c in 0..2 {
+            rhs[(i, c)] -= factor * rhs[(i - 1, c)];
+        }
+    }
+    for i in (0..n).rev() {
+        if !(diag[i].is_finite() && diag[i] != 0.0) {
+            return None;
+        }
+        for c in 0..2 {
+            let next = if i + 1 < n {
+                upper[i] * rhs[(i + 1, c)]
+            } else {
+                0.0
+            };
+            rhs[(i, c)] = (rhs[(i, c)] - next) / diag[i];
+        }
+    }
+    Some(rhs)
 }
 
 /// The not-a-knot cubic spline through `points` as Bézier segments (one per pair of points).
@@ -186,6 +232,52 @@ mod tests {
                     assert!((v - f(s)).abs() < 1e-12, "at s = {s}: {v} vs {}", f(s));
                 }
             }
+        }
+    }
+
+    /// The Thomas solve equals nalgebra's dense LU on the spline systems of uneven knots, and
+    /// a spline of 100 000 points (a size a dense solve could not hold) still reproduces a
+    /// cubic.
+    #[test]
+    fn tridiagonal_solve_equals_a_dense_lu() {
+        for n in [4usize, 5, 9, 40] {
+            // Uneven knot spacings from a fixed sequence.
+            let params: Vec<f64> = (0..n)
+                .scan(0.0, |s, i| {
+                    *s += 0.2 + ((i * 7919) % 13) as f64 / 10.0;
+                    Some(*s)
+                })
+                .collect();
+            let h: Vec<f64> = params.windows(2).map(|w| w[1] - w[0]).collect();
+            let (mut lower, mut diag, mut upper) = (
+                DVector::<f64>::zeros(n),
+                DVector::<f64>::zeros(n),
+                DVector::<f64>::zeros(n),
+            );
+            for i in 1..n - 1 {
+                (lower[i], diag[i], upper[i]) = (h[i], 2.0 * (h[i - 1] + h[i]), h[i - 1]);
+            }
+            (diag[0], upper[0]) = (h[1], h[0] + h[1]);
+            (lower[n - 1], diag[n - 1]) = (h[n - 2] + h[n - 3], h[n - 3]);
+            let rhs = OMatrix::<f64, Dyn, U2>::from_fn(n, |r, c| (r as f64 + 1.0).sin() + c as f64);
+            let dense =
+                nalgebra::DMatrix::<f64>::from_fn(n, n, |r, c| match c as isize - r as isize {
+                    -1 => lower[r],
+                    0 => diag[r],
+                    1 => upper[r],
+                    _ => 0.0,
+                });
+            let expected = dense.lu().solve(&rhs).unwrap();
+            let got = solve_tridiagonal(&lower, &mut diag.clone(), &upper, rhs).unwrap();
+            let scale = expected.amax();
+            assert!((got - expected).amax() < 1e-12 * scale, "n = {n}");
+        }
+        let f = |s: f64| 1.0 + s - 0.25 * s * s * s;
+        let params: Vec<f64> = (0..100_000).map(|i| f64::from(i) * 1e-4).collect();
+        let values: Vec<f64> = params.iter().map(|&s| f(s)).collect();
+        for seg in spline_1d(&params, &values).iter().step_by(9973) {
+            let [s, v] = seg.at(0.5);
+            assert!((v - f(s)).abs() < 1e-9, "at s = {s}");
         }
     }
 
