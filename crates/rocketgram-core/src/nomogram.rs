@@ -67,8 +67,8 @@ impl Default for NomogramOptions {
             extra_apogee_m: Vec::new(),
             extra_apex_time_s: Vec::new(),
             delay_tolerance_s: 1.0,
-            // 20 rather than 40: 29 % less time per nomogram, and every line still passes its
-            // 1e-4 midpoint check (inserted points take care of the sharp bends).
+            // Every line still passes its 1e-4 midpoint check from 20: the fit inserts points
+            // at the sharp bends (tests in `tests/it/nomogram.rs`; timings in benches/README.md).
             support_points: 20,
         }
     }
