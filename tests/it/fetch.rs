@@ -18,7 +18,7 @@ use base64::Engine as _;
 use clap::Parser as _;
 use rocketgram_cli::Cli;
 use rocketgram_io::catalog::Catalog;
-use rocketgram_io::fetch::{FetchEvent, FetchOptions, FetchReport, fetch_catalog};
+use rocketgram_io::fetch::{FetchEvent, FetchFailure, FetchOptions, FetchReport, fetch_catalog};
 use rocketgram_io::metadata::{ManufacturersFile, MotorsFile, SimfilesFile};
 use serde_json::{Value, json};
 
@@ -667,10 +667,12 @@ fn interrupted_fetch_leaves_only_complete_files_and_resumes() {
     assert!(report.failed > 0 && report.downloaded > 0, "{report:?}");
     assert_eq!(report.downloaded + report.failed, simfiles.len());
     assert!(
-        report.failures[0].contains("HTTP 500"),
+        matches!(&report.failures[0], FetchFailure::Request { reason, lost, .. }
+            if reason.contains("HTTP 500") && *lost > 0 && *lost <= report.failed),
         "{:?}",
         report.failures
     );
+    assert!(report.failures[0].to_string().contains("HTTP 500"));
     // Only complete files: each is byte-identical to its source, nothing temporary, and the
     // metadata lists exactly the files present.
     let present = data_files(dest.path());

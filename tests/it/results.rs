@@ -8,10 +8,12 @@ use std::sync::OnceLock;
 use rocketgram_core::nomogram::{NomogramOptions, nomogram};
 use rocketgram_core::{FlightConfig, FlightModel, LaunchSite};
 use rocketgram_io::catalog::{Catalog, CatalogMotor};
+use rocketgram_io::compute::nomogram_record;
 use rocketgram_io::results::{
-    MESSAGE_ENCODING, NOMOGRAM_TOPIC, NomogramRecord, NomogramWriter, ResultsFile, SCHEMA_NAME,
-    SCHEMA_VERSION, nomogram_record, read_contents, read_results, record_schema,
+    MESSAGE_ENCODING, NOMOGRAM_TOPIC, NomogramRecord, NomogramWriter, READS_VERSIONS, RecordKind,
+    ResultsFile, SCHEMA_NAME, SCHEMA_VERSION, read_contents, read_results, record_schema,
 };
+use rocketgram_io::{Error, MessageAt};
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
@@ -322,7 +324,13 @@ fn the_writer_refuses_non_finite_numbers_naming_the_field() {
     let mut record = records()[0].clone();
     record.nomogram.surfaces.apex_time_s[5] = f64::NAN;
     let mut w = NomogramWriter::create(&dir.path().join("nan.mcap")).unwrap();
-    let e = w.write(&record).unwrap_err().to_string();
+    let err = w.write(&record).unwrap_err();
+    assert!(
+        matches!(&err, Error::NonFinite { designation, field, .. }
+            if designation == &record.motor.designation && field == "nomogram.surfaces.apex_time_s"),
+        "{err:?}"
+    );
+    let e = err.to_string();
     assert!(
         e.contains("nomogram.surfaces.apex_time_s") && e.contains(&record.motor.designation),
         "{e}"
@@ -359,7 +367,12 @@ fn reader_errors_name_the_file_message_and_motor() {
 
     let not_mcap = dir.path().join("x.mcap");
     std::fs::write(&not_mcap, "{\"json\": true}").unwrap();
-    let e = read_results(&not_mcap).unwrap_err().to_string();
+    let err = read_results(&not_mcap).unwrap_err();
+    assert!(
+        matches!(&err, Error::NotMcap { path } if path == &not_mcap),
+        "{err:?}"
+    );
+    let e = err.to_string();
     assert!(
         e.contains("x.mcap") && e.contains("not an MCAP file"),
         "{e}"
@@ -378,7 +391,18 @@ fn reader_errors_name_the_file_message_and_motor() {
             serde_json::to_vec(&future).unwrap(),
         ],
     );
-    let e = read_results(&versioned).unwrap_err().to_string();
+    let err = read_results(&versioned).unwrap_err();
+    let expected_at = MessageAt {
+        kind: RecordKind::Nomogram,
+        index: 1,
+        motor: Some("J350W".to_owned()),
+    };
+    assert!(
+        matches!(&err, Error::SchemaVersion { at, found, readable, .. }
+            if *at == expected_at && *found == SCHEMA_VERSION + 1 && *readable == READS_VERSIONS),
+        "{err:?}"
+    );
+    let e = err.to_string();
     assert!(
         e.contains("message 1 (motor J350W)")
             && e.contains(&format!("schema version {}", SCHEMA_VERSION + 1)),
@@ -415,6 +439,61 @@ fn reader_errors_name_the_file_message_and_motor() {
         errors[1].contains("message 1: malformed record"),
         "{}",
         errors[1]
+    );
+
+    // A record edited into a motor the core rejects (loaded mass below the propellant's).
+    let mut invalid = good.clone();
+    invalid["motor"]["loaded_mass_kg"] = Value::from(0.001);
+    let edited = dir.path().join("e.mcap");
+    write_raw(&edited, &[serde_json::to_vec(&invalid).unwrap()]);
+    let err = read_results(&edited).unwrap_err();
+    assert!(
+        matches!(&err, Error::InvalidRecord { at, source, .. }
+            if at.index == 0 && at.motor.as_deref() == Some("J350W")
+                && matches!(**source, rocketgram_core::Error::OutOfRange { name: "propellant mass", .. })),
+        "{err:?}"
+    );
+    assert!(
+        err.to_string()
+            .contains("message 0 (motor J350W): propellant mass"),
+        "{err}"
+    );
+}
+
+/// A nomogram topic on a channel with another schema is refused, naming what was found.
+#[test]
+fn reader_refuses_a_channel_with_another_schema() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("other.mcap");
+    let mut w = mcap::Writer::new(std::io::BufWriter::new(
+        std::fs::File::create(&path).unwrap(),
+    ))
+    .unwrap();
+    let sid = w.add_schema("other.Schema", "jsonschema", b"{}").unwrap();
+    let cid = w
+        .add_channel(sid, NOMOGRAM_TOPIC, "cbor", &Default::default())
+        .unwrap();
+    let header = mcap::records::MessageHeader {
+        channel_id: cid,
+        sequence: 0,
+        log_time: 0,
+        publish_time: 0,
+    };
+    w.write_to_known_channel(&header, b"{}").unwrap();
+    w.finish().unwrap();
+    let err = read_results(&path).unwrap_err();
+    assert!(
+        matches!(&err, Error::WrongChannel { at, encoding, schema, .. }
+            if at.index == 0 && encoding == "cbor" && schema == "other.Schema"),
+        "{err:?}"
+    );
+    let e = err.to_string();
+    assert!(
+        e.contains(
+            "message 0: topic /nomogram has encoding `cbor` and schema `other.Schema`; \
+             expected `json` and `rocketgram.NomogramRecord`"
+        ),
+        "{e}"
     );
 }
 

@@ -446,8 +446,13 @@ impl Chart<'_> {
     }
 }
 
-/// Range of the finite values of a surface where the rocket flies.
-fn flying_range(values: &[f64], flags: &[u8]) -> Option<(f64, f64)> {
+/// `(min, max)` of a surface over the grid points where the rocket flies: points flagged
+/// [`FLAG_NO_LIFTOFF`] and non-finite values are left out; the other flags do not matter.
+///
+/// `None` when no point flies; a single flying value (or a flat surface) gives `min == max`,
+/// for which [`round_levels`] yields no line. Checked by `flying_range_edge_cases` below.
+#[must_use]
+pub fn flying_range(values: &[f64], flags: &[u8]) -> Option<(f64, f64)> {
     let flying = values
         .iter()
         .zip(flags)
@@ -455,7 +460,7 @@ fn flying_range(values: &[f64], flags: &[u8]) -> Option<(f64, f64)> {
     let (lo, hi) = flying.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (&v, _)| {
         (lo.min(v), hi.max(v))
     });
-    (lo < hi).then_some((lo, hi))
+    (lo <= hi).then_some((lo, hi))
 }
 
 /// Sorted, de-duplicated targets: the round ones plus the caller's extra ones.
@@ -558,4 +563,26 @@ pub fn nomogram(motor: &Motor, model: &FlightModel, options: &NomogramOptions) -
         delay_lines,
         surfaces,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flying_range_edge_cases() {
+        const NO: u8 = FLAG_NO_LIFTOFF;
+        // Nothing flies: no range.
+        assert_eq!(flying_range(&[0.0, 0.0], &[NO, NO]), None);
+        assert_eq!(flying_range(&[], &[]), None);
+        // One flying point: a range of one value, and no round line from it.
+        assert_eq!(flying_range(&[0.0, 7.5], &[NO, 0]), Some((7.5, 7.5)));
+        assert!(targets(Some((7.5, 7.5)), 15, &[]).is_empty());
+        // Other flags count as flying; non-finite values and no-liftoff points do not.
+        let flags = [FLAG_LOW_THRUST_TO_WEIGHT, FLAG_HIGH_MACH, NO, 0];
+        assert_eq!(
+            flying_range(&[3.0, f64::NAN, -100.0, 9.0], &flags),
+            Some((3.0, 9.0))
+        );
+    }
 }

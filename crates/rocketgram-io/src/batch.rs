@@ -23,10 +23,9 @@ use rocketgram_core::nomogram::NomogramOptions;
 use rocketgram_core::{FlightConfig, LaunchSite};
 
 use crate::catalog::CatalogMotor;
+use crate::compute::nomogram_record;
 use crate::error::{Error, Result};
-use crate::results::{
-    EncodedRecord, FailureRecord, NomogramWriter, WrittenFile, WrittenMessage, nomogram_record,
-};
+use crate::results::{EncodedRecord, FailureRecord, NomogramWriter, WrittenFile, WrittenMessage};
 
 /// How every motor of a batch is computed.
 #[derive(Debug, Clone)]
@@ -52,11 +51,12 @@ pub struct WrittenNomogram {
     pub worst_rel_deviation: f64,
 }
 
-/// What became of one motor: written, or why not (the run goes on either way).
-pub type MotorResult = std::result::Result<WrittenNomogram, String>;
+/// What became of one motor: written, or why not (the run goes on either way). The error's
+/// message is what the results file records as the motor's failure.
+pub type MotorResult = std::result::Result<WrittenNomogram, Error>;
 
 /// A finished batch.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct BatchReport {
     /// One result per motor, in the order the motors were given.
     pub results: Vec<MotorResult>,
@@ -96,7 +96,7 @@ pub fn write_nomograms(
     if let Some(n) = setup.threads {
         builder = builder.num_threads(n);
     }
-    let pool = builder.build().map_err(|e| Error::Threads(e.to_string()))?;
+    let pool = builder.build().map_err(Error::Threads)?;
     let threads = pool.current_num_threads();
     let window = window(threads);
     let total = motors.len();
@@ -110,7 +110,7 @@ pub fn write_nomograms(
     };
     let mut results: Vec<MotorResult> = Vec::with_capacity(total);
     let mut cancelled = false;
-    let (tx, rx) = mpsc::channel::<(usize, std::result::Result<EncodedRecord, String>)>();
+    let (tx, rx) = mpsc::channel::<(usize, Result<EncodedRecord>)>();
 
     std::thread::scope(|scope| -> Result<()> {
         for _ in 0..threads {
@@ -121,12 +121,13 @@ pub fn write_nomograms(
                     let result = pool.install(|| {
                         std::panic::catch_unwind(AssertUnwindSafe(|| {
                             nomogram_record(motors[i], &setup.site, &setup.config, &setup.options)
-                                .map_err(|e| e.to_string())
                                 .and_then(|record| record.encode())
                         }))
                     });
                     let outcome = result.unwrap_or_else(|panic| {
-                        Err(format!("internal error: {}", panic_text(&*panic)))
+                        Err(Error::Panicked {
+                            message: panic_text(&*panic),
+                        })
                     });
                     if tx.send((i, outcome)).is_err() {
                         return;
@@ -156,7 +157,7 @@ pub fn write_nomograms(
                     },
                     // The results file says which motors are missing, and why.
                     Err(e) => {
-                        let failure = FailureRecord::new(motors[results.len()], e.clone());
+                        let failure = FailureRecord::new(motors[results.len()], e.to_string());
                         if let Err(w) = writer.write_failure(&failure) {
                             dispatch.stop();
                             return Err(w);

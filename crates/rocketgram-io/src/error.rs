@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 
+use crate::results::RecordKind;
+
 /// Where in a file a problem is.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Location {
@@ -89,18 +91,118 @@ pub enum Error {
         /// Every known manufacturer, as `name (abbrev)`.
         known: Vec<String>,
     },
-    /// A results file is not one this version of rocketgram can read, or a record in it is
-    /// malformed; `reason` names the message index and motor where there is one.
-    #[error("{}: {reason}", path.display())]
-    Results {
+    /// A file given as a results file is not an MCAP file.
+    #[error("{}: not an MCAP file (it does not start with the MCAP magic bytes)", path.display())]
+    NotMcap {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The MCAP layer could not read a results file.
+    #[error("{}: {step}: {source}", path.display())]
+    ResultsRead {
         /// The results file.
         path: PathBuf,
-        /// What is wrong.
-        reason: String,
+        /// What was being read.
+        step: ReadStep,
+        /// The MCAP error.
+        source: mcap::McapError,
+    },
+    /// A results file has no summary section.
+    #[error("{}: the MCAP file has no summary section", path.display())]
+    NoSummary {
+        /// The results file.
+        path: PathBuf,
+    },
+    /// A channel of a results file has another message encoding or schema than its topic's.
+    #[error(
+        "{}: {at}: topic {} has encoding `{encoding}` and schema `{schema}`; expected `{}` and `{}`",
+        path.display(), at.kind.topic(), crate::results::MESSAGE_ENCODING, at.kind.schema_name()
+    )]
+    WrongChannel {
+        /// The results file.
+        path: PathBuf,
+        /// The message.
+        at: MessageAt,
+        /// The channel's message encoding.
+        encoding: String,
+        /// The channel's schema name (`""` without schema).
+        schema: String,
+    },
+    /// A record of a schema version this rocketgram does not read.
+    #[error(
+        "{}: {at}: schema version {found}, this rocketgram reads versions {readable:?}",
+        path.display()
+    )]
+    SchemaVersion {
+        /// The results file.
+        path: PathBuf,
+        /// The message.
+        at: MessageAt,
+        /// The record's version.
+        found: u32,
+        /// The versions this rocketgram reads.
+        readable: &'static [u32],
+    },
+    /// A message of a results file is not a valid record.
+    #[error("{}: {at}: malformed record: {source}", path.display())]
+    MalformedRecord {
+        /// The results file.
+        path: PathBuf,
+        /// The message.
+        at: MessageAt,
+        /// What the JSON decoder says.
+        source: serde_json::Error,
+    },
+    /// A record whose motor the core rejects (an edited file).
+    #[error("{}: {at}: {source}", path.display())]
+    InvalidRecord {
+        /// The results file.
+        path: PathBuf,
+        /// The message.
+        at: MessageAt,
+        /// The core's objection.
+        source: Box<rocketgram_core::Error>,
+    },
+    /// The MCAP layer could not write a results file.
+    #[error("{}: {step}: {source}", path.display())]
+    ResultsWrite {
+        /// The results file.
+        path: PathBuf,
+        /// What was being written.
+        step: WriteStep,
+        /// The MCAP error.
+        source: mcap::McapError,
+    },
+    /// A nomogram record holds a non-finite number (JSON has none), so it is not written.
+    #[error(
+        "motor {designation} ({manufacturer}): non-finite number at {field}; the results file \
+         holds finite numbers only"
+    )]
+    NonFinite {
+        /// The motor's designation.
+        designation: String,
+        /// Its manufacturer.
+        manufacturer: String,
+        /// Where in the record, e.g. `nomogram.surfaces.apogee_m`.
+        field: String,
+    },
+    /// A value could not be encoded as JSON.
+    #[error("cannot encode the {what} as JSON: {source}")]
+    Encode {
+        /// What: `nomogram record`, `failure record`, `JSON Schema`.
+        what: &'static str,
+        /// The encoder's error.
+        source: serde_json::Error,
     },
     /// The worker threads of a batch run could not be started.
     #[error("cannot start the worker threads: {0}")]
-    Threads(String),
+    Threads(#[source] rayon::ThreadPoolBuildError),
+    /// The computation of one motor panicked (a bug); the batch records it and goes on.
+    #[error("internal error: {message}")]
+    Panicked {
+        /// The panic's message.
+        message: String,
+    },
     /// A batch run was stopped before the end; its results file was not written.
     #[error("{}: not written, the run was stopped after {done} of {total} motors", path.display())]
     Cancelled {
@@ -116,10 +218,94 @@ pub enum Error {
     Core(#[from] rocketgram_core::Error),
 }
 
+/// A message of a results file, for errors: its kind, index and motor where known.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct MessageAt {
+    /// Nomogram or failure message.
+    pub kind: RecordKind,
+    /// 0-based index among the messages of its kind.
+    pub index: usize,
+    /// The motor's designation, when the record says it.
+    pub motor: Option<String>,
+}
+
+impl std::fmt::Display for MessageAt {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} {}", self.kind.message_label(), self.index)?;
+        match &self.motor {
+            Some(m) => write!(f, " (motor {m})"),
+            None => Ok(()),
+        }
+    }
+}
+
+/// What the reader was doing when the MCAP layer failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReadStep {
+    /// Starting to read the messages.
+    Open,
+    /// Reading the summary section.
+    Summary,
+    /// Reading the message after this many nomogram messages.
+    After(usize),
+}
+
+impl std::fmt::Display for ReadStep {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Open => f.write_str("not a readable MCAP file"),
+            Self::Summary => f.write_str("unreadable MCAP summary"),
+            Self::After(n) => write!(f, "corrupt MCAP data after message {n}"),
+        }
+    }
+}
+
+/// What the writer was doing when the MCAP layer failed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum WriteStep {
+    /// Writing the header.
+    Start,
+    /// Writing the schema of a channel.
+    Schema(RecordKind),
+    /// Writing a channel.
+    Channel(RecordKind),
+    /// Writing a message.
+    Message(MessageAt),
+    /// Writing the summary.
+    Finish,
+}
+
+impl std::fmt::Display for WriteStep {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Start => f.write_str("cannot start the MCAP file"),
+            Self::Schema(k) => write!(f, "cannot write the schema {}", k.schema_name()),
+            Self::Channel(k) => write!(f, "cannot write the channel {}", k.topic()),
+            Self::Message(at) => write!(f, "cannot write {at}"),
+            Self::Finish => f.write_str("cannot finish the MCAP file"),
+        }
+    }
+}
+
 /// `Result` with the io crate's [`Error`].
 pub type Result<T> = std::result::Result<T, Error>;
 
 impl Error {
+    /// The operating-system error behind this one and the file it is about, if there is one:
+    /// a file that cannot be read or written, a disk error while writing a results file.
+    #[must_use]
+    pub fn os_error(&self) -> Option<(&std::path::Path, &std::io::Error)> {
+        match self {
+            Self::Io { path, source }
+            | Self::ResultsWrite {
+                path,
+                source: mcap::McapError::Io(source),
+                ..
+            } => Some((path, source)),
+            _ => None,
+        }
+    }
+
     /// A parse error at `location` in `path`.
     pub fn parse(path: impl Into<PathBuf>, location: Location, reason: impl Into<String>) -> Self {
         Self::Parse {

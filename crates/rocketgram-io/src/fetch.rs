@@ -126,10 +126,93 @@ pub struct FetchReport {
     pub skipped: usize,
     /// Data files not obtained because a request or a file failed.
     pub failed: usize,
-    /// Why, one line per failure.
-    pub failures: Vec<String>,
+    /// Why, one entry per failure.
+    pub failures: Vec<FetchFailure>,
     /// HTTP requests sent, retries included.
     pub requests: usize,
+}
+
+/// What a fetch could not obtain, and why; the fetch goes on (or resumes on the next run).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum FetchFailure {
+    /// A download request failed: its data files and those of the manufacturer's later
+    /// batches were not downloaded.
+    Request {
+        /// The manufacturer being fetched.
+        manufacturer: String,
+        /// What went wrong (the request's URL and the reason).
+        reason: String,
+        /// Data files not downloaded because of it.
+        lost: usize,
+    },
+    /// A manufacturer not fetched because a request for an earlier one failed.
+    NotFetched {
+        /// The manufacturer.
+        manufacturer: String,
+    },
+    /// A data file of a response that cannot be used; it is skipped.
+    File {
+        /// ThrustCurve.org simfile id of the file.
+        simfile_id: String,
+        /// ThrustCurve.org motor id it belongs to.
+        motor_id: String,
+        /// What is wrong with it.
+        problem: FileProblem,
+    },
+}
+
+/// Why a downloaded data file is skipped.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum FileProblem {
+    /// Its simfile id is not an identifier (it would not be a safe file name).
+    BadId,
+    /// Its format is neither RASP nor RockSim.
+    UnknownFormat(String),
+    /// The response has no data for it.
+    NoData,
+    /// Its data are not valid Base64.
+    BadBase64(String),
+    /// Its data are empty.
+    Empty,
+}
+
+impl std::fmt::Display for FetchFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Request {
+                manufacturer,
+                reason,
+                lost,
+            } => write!(
+                f,
+                "{manufacturer}: {reason}; {lost} data files not downloaded"
+            ),
+            Self::NotFetched { manufacturer } => {
+                write!(f, "{manufacturer}: not fetched after the failure above")
+            }
+            Self::File {
+                simfile_id,
+                motor_id,
+                problem,
+            } => match problem {
+                FileProblem::BadId => write!(
+                    f,
+                    "motor {motor_id}: simfileId {simfile_id:?} is not an identifier; file skipped"
+                ),
+                FileProblem::UnknownFormat(format) => write!(
+                    f,
+                    "data file {simfile_id}: format {format:?} is neither RASP nor RockSim; skipped"
+                ),
+                FileProblem::NoData => {
+                    write!(f, "data file {simfile_id}: the response has no data")
+                }
+                FileProblem::BadBase64(e) => {
+                    write!(f, "data file {simfile_id}: data is not valid Base64 ({e})")
+                }
+                FileProblem::Empty => write!(f, "data file {simfile_id}: the data is empty"),
+            },
+        }
+    }
 }
 
 impl FetchReport {
@@ -210,10 +293,9 @@ pub fn fetch_catalog(
             Ok(Flow::Continue) => {}
             Ok(Flow::Stop) => {
                 for rest in &wanted[i + 1..] {
-                    state.report.failures.push(format!(
-                        "{}: not fetched after the failure above",
-                        rest.name
-                    ));
+                    state.report.failures.push(FetchFailure::NotFetched {
+                        manufacturer: rest.name.clone(),
+                    });
                 }
                 break;
             }
@@ -466,17 +548,18 @@ impl<'o> State<'o> {
         for (i, batch) in batches.iter().enumerate() {
             match self.download_batch(&dir, batch, progress)? {
                 Ok(handled) => done += handled,
-                Err(reason) => {
+                Err(error) => {
                     let lost: usize = batches[i..]
                         .iter()
                         .flat_map(|b| b.iter())
                         .map(|w| w.files)
                         .sum();
                     self.report.failed += lost;
-                    self.report.failures.push(format!(
-                        "{}: {reason}; {lost} data files not downloaded",
-                        manufacturer.name
-                    ));
+                    self.report.failures.push(FetchFailure::Request {
+                        manufacturer: manufacturer.name.clone(),
+                        reason: error.to_string(),
+                        lost,
+                    });
                     show(done + lost, progress);
                     return Ok(Flow::Stop);
                 }
@@ -499,14 +582,15 @@ impl<'o> State<'o> {
             .count()
     }
 
-    /// Downloads one batch. The outer error is fatal (disk); the inner one a failed request,
-    /// which stops the downloads. `Ok(Ok(n))`: `n` files handled (written, present or failed).
+    /// Downloads one batch. The outer error is fatal (disk); the inner one a failed request
+    /// ([`Error::Http`]), which stops the downloads. `Ok(Ok(n))`: `n` files handled (written,
+    /// present or failed).
     fn download_batch(
         &mut self,
         dir: &Path,
         batch: &[Wanted],
         progress: &mut dyn FnMut(FetchEvent),
-    ) -> Result<std::result::Result<usize, String>> {
+    ) -> Result<Result<usize>> {
         let expected: usize = batch.iter().map(|w| w.files).sum();
         let body = serde_json::json!({
             "motorIds": batch.iter().map(|w| w.motor_id.as_str()).collect::<Vec<_>>(),
@@ -518,11 +602,14 @@ impl<'o> State<'o> {
         let response: DownloadResponse =
             match self.client.post_json("download.json", &body, progress) {
                 Ok(r) => r,
-                Err(e) => return Ok(Err(e.to_string())),
+                Err(e) => return Ok(Err(e)),
             };
         if let Some(error) = response.error.filter(|e| !e.is_empty()) {
             if response.results.is_empty() {
-                return Ok(Err(format!("{url}: the API answered: {error}")));
+                return Ok(Err(Error::Http {
+                    url,
+                    reason: format!("the API answered: {error}"),
+                }));
             }
             progress(FetchEvent::Warning(format!(
                 "{url}: the API answered: {error}"
@@ -547,9 +634,13 @@ impl<'o> State<'o> {
             match self.save_file(dir, wanted, file)? {
                 Saved::Written => self.report.downloaded += 1,
                 Saved::Present => self.report.skipped += 1,
-                Saved::Failed(reason) => {
+                Saved::Failed(problem) => {
                     self.report.failed += 1;
-                    self.report.failures.push(reason);
+                    self.report.failures.push(FetchFailure::File {
+                        simfile_id: file.simfile_id.clone(),
+                        motor_id: wanted.motor_id.clone(),
+                        problem,
+                    });
                 }
             }
         }
@@ -573,15 +664,11 @@ impl<'o> State<'o> {
         let valid_id =
             !id.is_empty() && id.len() <= 64 && id.chars().all(|c| c.is_ascii_alphanumeric());
         if !valid_id {
-            return Ok(Saved::Failed(format!(
-                "motor {}: simfileId {id:?} is not an identifier; file skipped",
-                wanted.motor_id
-            )));
+            return Ok(Saved::Failed(FileProblem::BadId));
         }
         let Some(ext) = format_extension(&file.format) else {
-            return Ok(Saved::Failed(format!(
-                "data file {id}: format {:?} is neither RASP nor RockSim; skipped",
-                file.format
+            return Ok(Saved::Failed(FileProblem::UnknownFormat(
+                file.format.clone(),
             )));
         };
         let path = dir.join(format!("{}_{id}.{ext}", wanted.stem));
@@ -590,21 +677,17 @@ impl<'o> State<'o> {
             return Ok(Saved::Present);
         }
         let Some(data) = file.data.as_deref() else {
-            return Ok(Saved::Failed(format!(
-                "data file {id}: the response has no data"
-            )));
+            return Ok(Saved::Failed(FileProblem::NoData));
         };
         let compact: Vec<u8> = data.bytes().filter(|b| !b.is_ascii_whitespace()).collect();
         let bytes = match base64::engine::general_purpose::STANDARD.decode(&compact) {
             Ok(b) => b,
             Err(e) => {
-                return Ok(Saved::Failed(format!(
-                    "data file {id}: data is not valid Base64 ({e})"
-                )));
+                return Ok(Saved::Failed(FileProblem::BadBase64(e.to_string())));
             }
         };
         if bytes.is_empty() {
-            return Ok(Saved::Failed(format!("data file {id}: the data is empty")));
+            return Ok(Saved::Failed(FileProblem::Empty));
         }
         write_atomic(&path, &bytes)?;
         self.record(file);
@@ -645,7 +728,7 @@ impl<'o> State<'o> {
 enum Saved {
     Written,
     Present,
-    Failed(String),
+    Failed(FileProblem),
 }
 
 /// The folder of a manufacturer: its sanitised name, else its abbreviation.

@@ -12,13 +12,16 @@
 //! - [`catalog`]: a catalogue directory tree loaded and indexed;
 //! - [`fetch`]: the download from the ThrustCurve.org API;
 //! - [`atomic`]: writing files atomically (temporary file, then rename);
-//! - [`results`]: the nomogram results file (MCAP, JSON messages with a JSON Schema).
+//! - [`results`]: the nomogram results file (MCAP, JSON messages with a JSON Schema);
+//! - [`compute`]: a catalogue motor's nomogram as a results-file record;
+//! - [`batch`]: the nomograms of many motors, computed in parallel into one results file.
 #![warn(missing_docs)]
 
 pub mod atomic;
 pub mod batch;
 pub mod catalog;
 pub mod checks;
+pub mod compute;
 mod curve;
 pub mod delays;
 pub mod eng;
@@ -31,5 +34,5 @@ pub mod results;
 pub mod rse;
 pub mod units;
 
-pub use error::{Error, Location, Result};
+pub use error::{Error, Location, MessageAt, ReadStep, Result, WriteStep};
 pub use motor_file::{FileFormat, MotorFile, Warning, WarningKind, read_motor_file};

@@ -174,7 +174,7 @@ pub fn write_nomograms(
             let called = Python::attach(|py| -> PyResult<()> {
                 py.check_signals()?;
                 if let Some(callback) = &progress {
-                    let error = result.as_ref().err().cloned();
+                    let error = result.as_ref().err().map(ToString::to_string);
                     callback.call1(py, (i + 1, total, chosen[i].designation.clone(), error))?;
                 }
                 Ok(())
@@ -198,7 +198,7 @@ pub fn write_nomograms(
         .filter_map(|(m, r)| {
             r.as_ref()
                 .err()
-                .map(|e| (m.manufacturer.clone(), m.designation.clone(), e.clone()))
+                .map(|e| (m.manufacturer.clone(), m.designation.clone(), e.to_string()))
         })
         .collect::<Vec<_>>();
     Ok(PyBatchReport {

@@ -263,6 +263,30 @@ fn catalog_attrs(
     ])
 }
 
+/// A `path` attribute.
+fn path_object(py: Python<'_>, path: &std::path::Path) -> PyResult<Py<PyAny>> {
+    Ok(path
+        .display()
+        .to_string()
+        .into_pyobject(py)?
+        .into_any()
+        .unbind())
+}
+
+/// `FileAccessError` (or `MissingFileError`) with `errno`, `strerror` and `filename`.
+fn os_error(path: &std::path::Path, source: &std::io::Error) -> (Class, Args) {
+    let class = if source.kind() == std::io::ErrorKind::NotFound {
+        Class::MissingFile
+    } else {
+        Class::FileAccess
+    };
+    let errno = source.raw_os_error().unwrap_or(ENOENT);
+    (
+        class,
+        Args::Os(errno, source.to_string(), path.display().to_string()),
+    )
+}
+
 impl PyRocketgramError {
     fn to_pyerr(&self, py: Python<'_>) -> PyResult<PyErr> {
         use rocketgram_io::{Error as IoE, Location};
@@ -302,29 +326,28 @@ impl PyRocketgramError {
                     attrs.extend(catalog_attrs(py, path, Some(source.line()))?);
                     (Class::Catalog, Args::Message(message))
                 }
-                IoE::Io { path, source } => {
-                    let class = if source.kind() == std::io::ErrorKind::NotFound {
-                        Class::MissingFile
-                    } else {
-                        Class::FileAccess
-                    };
-                    let errno = source.raw_os_error().unwrap_or(ENOENT);
-                    (
-                        class,
-                        Args::Os(errno, source.to_string(), path.display().to_string()),
-                    )
-                }
-                IoE::Results { path, .. } => {
-                    attrs.push((
-                        "path",
-                        path.display()
-                            .to_string()
-                            .into_pyobject(py)?
-                            .into_any()
-                            .unbind(),
-                    ));
+                IoE::Io { path, source } => os_error(path, source),
+                IoE::NotMcap { path }
+                | IoE::ResultsRead { path, .. }
+                | IoE::NoSummary { path }
+                | IoE::WrongChannel { path, .. }
+                | IoE::SchemaVersion { path, .. }
+                | IoE::MalformedRecord { path, .. }
+                | IoE::InvalidRecord { path, .. } => {
+                    attrs.push(("path", path_object(py, path)?));
                     (Class::ResultsFile, Args::Message(message))
                 }
+                // A disk error while writing is an OSError like any other; the rest is the
+                // MCAP layer refusing what it was given.
+                IoE::ResultsWrite { path, .. } => match e.os_error() {
+                    Some((path, source)) => os_error(path, source),
+                    None => {
+                        attrs.push(("path", path_object(py, path)?));
+                        (Class::ResultsFile, Args::Message(message))
+                    }
+                },
+                // The engine's numbers: a non-finite value is a numerical failure.
+                IoE::NonFinite { .. } => (Class::Integration, Args::Message(message)),
                 IoE::NoCatalog { searched } => {
                     attrs.push(("path", searched.into_pyobject(py)?.into_any().unbind()));
                     (Class::Catalog, Args::Message(message))
@@ -332,7 +355,10 @@ impl PyRocketgramError {
                 IoE::MotorLookup(_) => (Class::MotorLookup, Args::Message(message)),
                 // Not the caller's input: the machine (threads) or a stop the binding turns back
                 // into the Python exception that caused it.
-                IoE::Threads(_) | IoE::Cancelled { .. } => (Class::Base, Args::Message(message)),
+                IoE::Threads(_)
+                | IoE::Cancelled { .. }
+                | IoE::Panicked { .. }
+                | IoE::Encode { .. } => (Class::Base, Args::Message(message)),
                 IoE::Http { url, .. } => {
                     attrs.push(("url", url.into_pyobject(py)?.into_any().unbind()));
                     (Class::Download, Args::Message(message))

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use rocketgram_core::{Delays, ImpulseClass, MassCurve, ThrustCurve};
+use rocketgram_core::{ImpulseClass, MassCurve, ThrustCurve};
 use rocketgram_io::MotorFile;
 use rocketgram_io::catalog::{Catalog, CatalogCurve, CatalogMotor, Filter};
 use rocketgram_io::fetch::{FetchOptions, FetchReport, fetch_catalog};
@@ -190,29 +190,8 @@ impl PyMotor {
         py: Python<'_>,
         r: &MotorRecord,
     ) -> std::result::Result<Self, PyRocketgramError> {
-        let points: Vec<(f64, f64)> = r
-            .thrust_curve
-            .time_s
-            .iter()
-            .copied()
-            .zip(r.thrust_curve.thrust_n.iter().copied())
-            .collect();
-        let curve = ThrustCurve::new(&points)?;
-        let motor = rocketgram_core::Motor {
-            designation: r.designation.clone(),
-            manufacturer: r.manufacturer.clone(),
-            diameter_m: r.diameter_m,
-            length_m: r.length_m,
-            propellant_mass_kg: r.propellant_mass_kg,
-            loaded_mass_kg: r.loaded_mass_kg,
-            delays: Delays {
-                seconds: r.delays_s.clone(),
-                plugged: r.plugged,
-            },
-            curve: curve.clone(),
-            mass_curve: None,
-        };
-        motor.validate()?;
+        let motor = r.to_motor()?;
+        let curve = motor.curve.clone();
         let file = PyMotorCurve {
             path: r.source_file.clone(),
             format: r.format.name(),
@@ -431,7 +410,7 @@ impl From<FetchReport> for PyFetchReport {
             downloaded: r.downloaded,
             skipped: r.skipped,
             failed: r.failed,
-            failures: r.failures,
+            failures: r.failures.iter().map(ToString::to_string).collect(),
             requests: r.requests,
         }
     }

@@ -129,25 +129,10 @@ fn gravity_name(g: GravityModel) -> &'static str {
     }
 }
 
-fn record(
-    py: Python<'_>,
-    path: &str,
-    index: usize,
-    r: NomogramRecord,
-) -> PyResult<PyNomogramRecord> {
+fn record(py: Python<'_>, index: usize, r: NomogramRecord) -> PyResult<PyNomogramRecord> {
     let m = &r.motor;
-    // A record the writer accepted always holds a valid motor; if the file was edited into
-    // an invalid one, say so as a results-file error naming the motor.
-    let motor = PyMotor::from_record(py, m).map_err(|e| {
-        PyErr::from(PyRocketgramError::Io(rocketgram_io::Error::Results {
-            path: PathBuf::from(path),
-            reason: format!(
-                "message {index} (motor {}): {}",
-                m.designation,
-                describe(&e)
-            ),
-        }))
-    })?;
+    // The reader has checked that the record's motor is one the core accepts.
+    let motor = PyMotor::from_record(py, m)?;
     let motor = Py::new(py, motor)?;
     let o = &r.options;
     let c = &r.flight_config;
@@ -215,16 +200,6 @@ fn record(
         nomogram: Py::new(py, nomogram)?,
         kwargs: kwargs.unbind(),
     })
-}
-
-/// The message of a binding error, for wrapping it into another.
-fn describe(e: &PyRocketgramError) -> String {
-    match e {
-        PyRocketgramError::Core(e) => e.to_string(),
-        PyRocketgramError::Io(e) => e.to_string(),
-        PyRocketgramError::Value { message, .. } => message.clone(),
-        PyRocketgramError::Internal(m) => m.clone(),
-    }
 }
 
 /// A motor of the run whose nomogram is missing from the file, and why.
@@ -458,7 +433,7 @@ pub fn open_results(py: Python<'_>, path: PathBuf) -> PyResult<PyResults> {
         .nomograms
         .into_iter()
         .enumerate()
-        .map(|(i, r)| Py::new(py, record(py, &shown, i, r)?))
+        .map(|(i, r)| Py::new(py, record(py, i, r)?))
         .collect::<PyResult<Vec<_>>>()?;
     let failures = contents
         .failures

@@ -126,7 +126,7 @@ fn index_entry(motor: &CatalogMotor, result: &MotorResult) -> IndexEntry {
             entry.lines = w.drawn_lines;
             entry.worst_rel_deviation = Some(w.worst_rel_deviation);
         }
-        Err(e) => entry.error = Some(e.clone()),
+        Err(e) => entry.error = Some(e.to_string()),
     }
     entry
 }
