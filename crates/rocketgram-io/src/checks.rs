@@ -3,7 +3,7 @@
 
 use rocketgram_core::{ImpulseClass, ThrustCurve};
 
-use crate::motor_file::{Warning, WarningKind};
+use crate::parsed::{Warning, WarningKind};
 
 /// Standard gravity, m/s², for the specific impulse `I_tot / (m_p g0)`.
 const G0: f64 = 9.80665;

@@ -5,7 +5,7 @@ use std::path::Path;
 use rocketgram_core::ThrustCurve;
 
 use crate::error::{Error, Location, Result};
-use crate::motor_file::{Warning, WarningKind};
+use crate::parsed::{Warning, WarningKind};
 
 /// One point as read: time s, thrust N (both finite and `>= 0`, checked by the parser, which
 /// knows the line), and RockSim's propellant remaining, g.

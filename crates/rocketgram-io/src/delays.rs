@@ -19,8 +19,8 @@
 
 use rocketgram_core::Delays;
 
-use crate::motor_file::{Warning, WarningKind};
 use crate::number::parse_number;
+use crate::parsed::{Warning, WarningKind};
 
 /// Delays at or above this many seconds are RockSim's "plugged" sentinel, not a delay.
 const PLUGGED_SENTINEL_S: f64 = 100.0;

@@ -16,8 +16,8 @@ use crate::checks::suspicions;
 use crate::curve::{Point, build_curve};
 use crate::delays::parse_delays_checked;
 use crate::error::{Error, Location, Result};
-use crate::motor_file::{FileFormat, MotorFile, Warning, WarningKind};
 use crate::number::parse_number;
+use crate::parsed::{FileFormat, MotorFile, Warning, WarningKind};
 
 /// The seven header fields, for messages: (name, unit).
 const HEADER_FIELDS: [&str; 7] = [

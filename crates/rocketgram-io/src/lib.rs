@@ -2,9 +2,10 @@
 //!
 //! The only crate of rocketgram that touches the file system or the network.
 //!
-//! - [`motor_file`]: the parsed content of one motor data file ([`MotorFile`]), shared by
+//! - [`parsed`]: the parsed content of one motor data file ([`MotorFile`]), built by
 //!   - [`eng`]: the RASP `.eng` parser, and
 //!   - [`rse`]: the RockSim `.rse` (XML) parser;
+//! - [`motor_file`]: [`read_motor_file`], which chooses the parser by extension;
 //! - [`delays`]: the delay field of both formats;
 //! - [`checks`]: plausibility warnings shared by both parsers;
 //! - [`metadata`]: ThrustCurve.org's `motors_metadata.json`, `simfile_to_motor.json`,
@@ -30,9 +31,11 @@ pub mod fetch;
 pub mod metadata;
 pub mod motor_file;
 mod number;
+pub mod parsed;
 pub mod results;
 pub mod rse;
 pub mod units;
 
 pub use error::{Error, Location, MessageAt, ReadStep, Result, WriteStep};
-pub use motor_file::{FileFormat, MotorFile, Warning, WarningKind, read_motor_file};
+pub use motor_file::read_motor_file;
+pub use parsed::{FileFormat, MotorFile, Warning, WarningKind};

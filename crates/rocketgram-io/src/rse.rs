@@ -22,8 +22,8 @@ use crate::checks::suspicions;
 use crate::curve::{Point, build_curve};
 use crate::delays::parse_delays_checked;
 use crate::error::{Error, Location, Result};
-use crate::motor_file::{FileFormat, MotorFile, Warning, WarningKind};
 use crate::number::parse_number;
+use crate::parsed::{FileFormat, MotorFile, Warning, WarningKind};
 
 /// Relative difference between `m(t0)` and `propWt` above which the mass curve is rescaled
 /// (below it, e.g. `propWt="205.999"` with `m="206."`, the two are the same figure rounded).

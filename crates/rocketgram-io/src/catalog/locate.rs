@@ -4,7 +4,7 @@ use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::motor_file::FileFormat;
+use crate::parsed::FileFormat;
 
 /// The environment variable naming the catalogue folder.
 pub const CATALOG_ENV: &str = "ROCKETGRAM_CATALOG";

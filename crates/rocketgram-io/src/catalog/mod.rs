@@ -24,7 +24,8 @@ use crate::error::{Error, Result};
 use crate::metadata::{
     self, ManufacturerMeta, ManufacturersFile, MotorMeta, MotorsFile, SimfileMeta, SimfilesFile,
 };
-use crate::motor_file::{FileFormat, MotorFile, WarningKind, read_motor_file};
+use crate::motor_file::read_motor_file;
+use crate::parsed::{FileFormat, MotorFile, WarningKind};
 
 pub use index::{DIAMETER_TOLERANCE_MM, Filter};
 pub use locate::{CATALOG_ENV, DEFAULT_CATALOG_DIR, has_motor_files, locate_catalog};

@@ -11,7 +11,7 @@ use super::LoadedFile;
 use super::index::norm_manufacturer;
 use crate::delays::parse_delays;
 use crate::metadata::{DataSource, ManufacturerMeta, MotorMeta, SimfileMeta};
-use crate::motor_file::{FileFormat, MotorFile, Warning, WarningKind};
+use crate::parsed::{FileFormat, MotorFile, Warning, WarningKind};
 
 /// Relative difference between a curve's total impulse and the metadata `totImpulseNs` above
 /// which the catalogue warns ([`WarningKind::ImpulseMismatch`]).

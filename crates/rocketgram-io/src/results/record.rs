@@ -15,7 +15,7 @@ use super::SCHEMA_VERSION;
 use crate::catalog::CatalogMotor;
 use crate::error::{Error, Result};
 use crate::metadata::DataSource;
-use crate::motor_file::FileFormat;
+use crate::parsed::FileFormat;
 
 /// One motor's nomogram with everything needed to trust and reproduce it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
