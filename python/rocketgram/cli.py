@@ -22,8 +22,6 @@ from typing import Any
 
 from rocketgram._core import (
     Catalog,
-    NomogramRecord,
-    Results,
     open_results,
     parse_length,
     write_nomograms,
@@ -37,7 +35,6 @@ __all__ = [
     "main",
     "run_nomograms",
     "run_render",
-    "select",
 ]
 
 
@@ -69,11 +66,6 @@ def _positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"{text!r}: give a whole number of at least 1")
     return value
-
-
-def _catalog_dir(given: str | None) -> str:
-    """``--catalog``, else ``$ROCKETGRAM_CATALOG``, else ``catalog/`` (as the Rust CLI)."""
-    return given or os.environ.get("ROCKETGRAM_CATALOG") or "catalog"
 
 
 def _add_page_options(p: argparse.ArgumentParser) -> None:
@@ -178,7 +170,7 @@ def run_nomograms(args: argparse.Namespace) -> int:
     results_path = Path(args.results) if args.results else pdf.with_suffix(".mcap")
     if results_path.resolve() == pdf.resolve():
         raise SystemExit("rocketgram nomograms: error: --results must differ from --out")
-    catalog = Catalog.open(_catalog_dir(args.catalog))
+    catalog = Catalog.open(args.catalog)
     bar: _Progress | None = None
 
     def progress(done: int, total: int, designation: str, error: str | None) -> None:
@@ -232,39 +224,6 @@ def _check_dpi(dpi: int) -> None:
         raise SystemExit(f"rocketgram: error: --dpi {dpi}: allowed 10 to 1200")
 
 
-def select(
-    results: Results, motors: Sequence[str], manufacturer: str | None = None
-) -> list[NomogramRecord]:
-    """The records named by ``motors`` (designations or common names), in file order and
-    without duplicates; all records (of ``manufacturer``, if given) when ``motors`` is empty.
-
-    Raises
-    ------
-    MotorLookupError
-        A name matches no record, or several.
-    """
-    if not motors:
-        if manufacturer is None:
-            return list(results)
-        want = manufacturer.lower()
-        chosen = [
-            r
-            for r in results
-            if want in (r.manufacturer.lower(), r.manufacturer_abbrev.lower())
-        ]
-        if not chosen:
-            from rocketgram.exceptions import MotorLookupError
-
-            makers = sorted({r.manufacturer for r in results})
-            raise MotorLookupError(
-                f"no record of manufacturer `{manufacturer}` in {results.path}; "
-                f"it holds: {', '.join(makers)}"
-            )
-        return chosen
-    found = {results.find(m, manufacturer=manufacturer).index for m in motors}
-    return [results[i] for i in sorted(found)]
-
-
 def add_render(subparsers: Any) -> None:
     """Registers ``render``."""
     p = subparsers.add_parser(
@@ -300,7 +259,7 @@ def run_render(args: argparse.Namespace) -> int:
 
     _check_dpi(args.dpi)
     results = open_results(args.results)
-    records = select(results, args.motor, args.manufacturer)
+    records = results.select(args.motor, manufacturer=args.manufacturer)
     report = render_pdf(
         records, args.out, png_dir=args.png, progress=not args.no_progress, dpi=args.dpi,
         source=args.results, workers=args.jobs,

@@ -14,6 +14,7 @@ use clap::Parser;
 use rocketgram_cli::{Cli, run};
 use rocketgram_core::ImpulseClass;
 use rocketgram_io::catalog::{Catalog, locate_catalog};
+use rocketgram_io::lookup::{Hint, LookupError, MatchedBy};
 use rocketgram_io::metadata::DataSource;
 use rocketgram_io::{Error, FileFormat, WarningKind};
 use serde_json::Value;
@@ -241,15 +242,28 @@ fn lookups_by_name_class_diameter_and_manufacturer() {
     assert!(j350.len() >= 3, "{j350:?}");
     assert_eq!(cat.by_common_name("J350").len(), j350.len());
     let err = cat.find("J350").unwrap_err();
-    assert!(matches!(err, Error::MotorLookup(_)));
+    let Error::MotorLookup(LookupError::Ambiguous {
+        matched_by,
+        candidates,
+        hint,
+        ..
+    }) = &err
+    else {
+        panic!("{err:?}")
+    };
+    assert_eq!(*matched_by, MatchedBy::CommonName);
+    assert_eq!(candidates.len(), j350.len());
+    assert_eq!(*hint, Hint::FullDesignationOrManufacturer);
     let msg = err.to_string();
     for name in &j350 {
         assert!(msg.contains(name.as_str()), "{name} missing in: {msg}");
     }
+    // io names no command-line flag; the command line adds it (`rocketgram_cli::hint`).
     assert!(
-        msg.contains("--manufacturer") || msg.contains("full designation"),
+        msg.ends_with("give the full designation, or name the manufacturer") && !msg.contains("--"),
         "{msg}"
     );
+    assert_eq!(rocketgram_cli::hint(&err), Some(" (--manufacturer NAME)"));
     // Same designation from four manufacturers: --manufacturer chooses.
     let c6 = with_files
         .iter()
@@ -257,8 +271,17 @@ fn lookups_by_name_class_diameter_and_manufacturer() {
         .count();
     assert_eq!(cat.by_designation("C6").len(), c6);
     assert!(c6 > 1);
-    let msg = cat.find("C6").unwrap_err().to_string();
-    assert!(msg.contains("--manufacturer"), "{msg}");
+    let err = cat.find("C6").unwrap_err();
+    assert!(
+        matches!(&err, Error::MotorLookup(LookupError::Ambiguous { hint: Hint::NameManufacturer,
+            candidates, .. }) if candidates.len() == c6),
+        "{err:?}"
+    );
+    assert!(
+        err.to_string()
+            .ends_with("name the manufacturer to choose one"),
+        "{err}"
+    );
     assert_eq!(
         cat.find_in("C6", Some("estes")).unwrap().manufacturer,
         "Estes Industries"
@@ -446,7 +469,13 @@ fn empty_folder_is_no_catalog_and_locate_prefers_the_option() {
     assert!(matches!(err, Error::NoCatalog { .. }));
     let msg = err.to_string();
     assert!(msg.contains(&*tmp.path().to_string_lossy()), "{msg}");
-    assert!(msg.contains("rocketgram catalog fetch --manufacturer AeroTech --dest catalog/"));
+    assert!(!msg.contains("rocketgram catalog fetch"), "{msg}");
+    // The command line says how to get a catalogue.
+    let line = rocketgram_cli::error_line(&anyhow::Error::from(err));
+    assert!(
+        line.contains("rocketgram catalog fetch --manufacturer AeroTech --dest catalog/"),
+        "{line}"
+    );
     let shared = shared_catalog();
     let env = shared.as_os_str();
     assert_eq!(locate_catalog(None, Some(env), tmp.path()).unwrap(), shared);

@@ -104,11 +104,12 @@ fn heavy_rocket_is_a_status_and_a_warning_not_an_error() {
 
 #[test]
 fn user_errors_are_clear() {
-    let e = flight(&["--motor", "J350", "--mass", "4.5kg", "--k", "0.01"])
-        .unwrap_err()
-        .to_string();
+    // The command line's hint names its flag (io's message names none).
+    let e = rocketgram_cli::error_line(
+        &flight(&["--motor", "J350", "--mass", "4.5kg", "--k", "0.01"]).unwrap_err(),
+    );
     assert!(
-        e.contains("ambiguous") && e.contains("J350W-OLD") && e.contains("--manufacturer"),
+        e.contains("ambiguous") && e.contains("J350W-OLD") && e.ends_with("(--manufacturer NAME)"),
         "{e}"
     );
     let e = flight(&["--motor", "J350W", "--mass", "300g", "--k", "0.01"])

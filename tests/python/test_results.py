@@ -59,6 +59,17 @@ def test_records_in_file_order_with_lookup(results: rocketgram.Results) -> None:
     assert "H128W" in results and "K550W" not in results
     with pytest.raises(exc.MotorLookupError, match="K550W"):
         results.find("K550W")
+    # The catalogue's lookup rule (io::lookup): a designation prefix, the closest names.
+    assert results.find("H12").designation == "H128W"
+    with pytest.raises(exc.MotorLookupError, match=r"`J350X` in .*n\.mcap; closest: J350W"):
+        results.find("J350X")
+    # Selections: file order, no duplicates; a manufacturer alone; an unknown one.
+    picked = results.select(["J350W", "h128w", "J350W"])
+    assert [r.designation for r in picked] == ["H128W", "J350W"]
+    assert [r.index for r in results.select(manufacturer="aerotech")] == [0, 1]
+    assert [r.index for r in results.select()] == [0, 1]
+    with pytest.raises(exc.MotorLookupError, match="no manufacturer `Estes`"):
+        results.select(manufacturer="Estes")
     with pytest.raises(IndexError):
         results[2]
     assert results.failures == []

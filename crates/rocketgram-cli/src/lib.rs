@@ -35,6 +35,44 @@ pub enum Command {
     Nomograms(commands::nomograms::NomogramsArgs),
 }
 
+/// The error and its causes as one line, leaving out a cause whose text the message before it
+/// already contains (our error types print their source inline), with the command line's hint
+/// for errors that the command line's flags resolve ([`hint`]).
+#[must_use]
+pub fn error_line(err: &anyhow::Error) -> String {
+    let mut line = err.to_string();
+    for cause in err.chain().skip(1) {
+        let text = cause.to_string();
+        if !line.contains(&text) {
+            line.push_str(": ");
+            line.push_str(&text);
+        }
+    }
+    if let Some(hint) = err.downcast_ref::<rocketgram_io::Error>().and_then(hint) {
+        line.push_str(hint);
+    }
+    line
+}
+
+/// What the command line adds to an io error: the flags that resolve it. io's own messages
+/// name no flags (a Python user gets them too); the bindings add Python's equivalents.
+#[must_use]
+pub fn hint(err: &rocketgram_io::Error) -> Option<&'static str> {
+    use rocketgram_io::Error as E;
+    use rocketgram_io::lookup::LookupError as L;
+    match err {
+        E::NoCatalog { .. } => Some(
+            "; download a catalogue with `rocketgram catalog fetch --manufacturer AeroTech \
+             --dest catalog/`, or point --catalog DIR or $ROCKETGRAM_CATALOG at a folder of \
+             .eng/.rse files",
+        ),
+        E::MotorLookup(L::Ambiguous { hint, .. }) if hint.names_manufacturer() => {
+            Some(" (--manufacturer NAME)")
+        }
+        _ => None,
+    }
+}
+
 /// Runs a parsed command line, writing its output to `out`.
 ///
 /// # Errors

@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 
+pub use crate::catalog::CatalogChoice;
+pub use crate::lookup::LookupError;
 use crate::results::RecordKind;
 
 /// Where in a file a problem is.
@@ -59,19 +61,21 @@ pub enum Error {
         /// The underlying error.
         source: serde_json::Error,
     },
-    /// No catalogue with motor files was found.
+    /// A catalogue folder holds no motor files.
     #[error(
-        "no motor files found in {searched}. Download the catalogue with \
-         `rocketgram catalog fetch --manufacturer AeroTech --dest catalog/`, or point \
-         --catalog DIR or $ROCKETGRAM_CATALOG at a folder of .eng/.rse files"
+        "no motor files (.eng, .rse) in {}{}",
+        dir.display(),
+        chosen_by.map_or_else(String::new, |c| format!(" ({c})"))
     )]
     NoCatalog {
-        /// Where we looked, in order.
-        searched: String,
+        /// The folder.
+        dir: PathBuf,
+        /// How it was chosen, when [`locate_catalog`](crate::catalog::locate_catalog) chose it.
+        chosen_by: Option<CatalogChoice>,
     },
-    /// A motor name matched nothing, or several motors.
-    #[error("{0}")]
-    MotorLookup(String),
+    /// A motor name matched nothing, or several motors; or a manufacturer has no motors.
+    #[error(transparent)]
+    MotorLookup(#[from] LookupError),
     /// A download from the ThrustCurve.org API failed.
     #[error("{url}: {reason}")]
     Http {

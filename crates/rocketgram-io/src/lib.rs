@@ -10,7 +10,8 @@
 //! - [`checks`]: plausibility warnings shared by both parsers;
 //! - [`metadata`]: ThrustCurve.org's `motors_metadata.json`, `simfile_to_motor.json`,
 //!   `manufacturers.json`;
-//! - [`catalog`]: a catalogue directory tree loaded and indexed;
+//! - [`catalog`]: a catalogue directory tree loaded and indexed, and where it is;
+//! - [`lookup`]: finding motors by the names people type (catalogue and results file);
 //! - [`fetch`]: the download from the ThrustCurve.org API;
 //! - [`atomic`]: writing files atomically (temporary file, then rename);
 //! - [`results`]: the nomogram results file (MCAP, JSON messages with a JSON Schema);
@@ -28,6 +29,7 @@ pub mod delays;
 pub mod eng;
 pub mod error;
 pub mod fetch;
+pub mod lookup;
 pub mod metadata;
 pub mod motor_file;
 mod number;

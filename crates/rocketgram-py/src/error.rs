@@ -263,6 +263,23 @@ fn catalog_attrs(
     ])
 }
 
+/// What Python adds to an io error: the arguments that resolve it (the command line adds its
+/// flags instead, `rocketgram_cli::hint`).
+fn python_hint(e: &rocketgram_io::Error) -> &'static str {
+    use rocketgram_io::Error as E;
+    use rocketgram_io::lookup::LookupError as L;
+    match e {
+        E::NoCatalog { .. } => {
+            "; download a catalogue with rocketgram.Catalog.fetch(\"AeroTech\", \"catalog/\"), \
+             or pass the folder to Catalog.open(path) or set $ROCKETGRAM_CATALOG"
+        }
+        E::MotorLookup(L::Ambiguous { hint, .. }) if hint.names_manufacturer() => {
+            " (manufacturer=...)"
+        }
+        _ => "",
+    }
+}
+
 /// A `path` attribute.
 fn path_object(py: Python<'_>, path: &std::path::Path) -> PyResult<Py<PyAny>> {
     Ok(path
@@ -293,7 +310,7 @@ impl PyRocketgramError {
         let message = match self {
             Self::Value { message, .. } => message.clone(),
             Self::Core(e) => e.to_string(),
-            Self::Io(e) => e.to_string(),
+            Self::Io(e) => format!("{e}{}", python_hint(e)),
             Self::Internal(m) => format!("internal error of the bindings (please report): {m}"),
         };
         let mut attrs: Vec<(&'static str, Py<PyAny>)> = Vec::new();
@@ -348,8 +365,8 @@ impl PyRocketgramError {
                 },
                 // The engine's numbers: a non-finite value is a numerical failure.
                 IoE::NonFinite { .. } => (Class::Integration, Args::Message(message)),
-                IoE::NoCatalog { searched } => {
-                    attrs.push(("path", searched.into_pyobject(py)?.into_any().unbind()));
+                IoE::NoCatalog { dir, .. } => {
+                    attrs.extend(catalog_attrs(py, dir, None)?);
                     (Class::Catalog, Args::Message(message))
                 }
                 IoE::MotorLookup(_) => (Class::MotorLookup, Args::Message(message)),

@@ -7,7 +7,7 @@ use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use rocketgram_core::{ImpulseClass, MassCurve, ThrustCurve};
 use rocketgram_io::MotorFile;
-use rocketgram_io::catalog::{Catalog, CatalogCurve, CatalogMotor, Filter};
+use rocketgram_io::catalog::{Catalog, CatalogCurve, CatalogMotor, Filter, locate};
 use rocketgram_io::fetch::{FetchOptions, FetchReport, fetch_catalog};
 use rocketgram_io::metadata::DataSource;
 use rocketgram_io::results::MotorRecord;
@@ -446,10 +446,11 @@ impl PyCatalog {
     ///
     /// Parameters
     /// ----------
-    /// path : str or os.PathLike
+    /// path : str or os.PathLike, optional
     ///     A folder of ``.eng``/``.rse`` files (one subfolder per manufacturer), optionally with
     ///     ThrustCurve.org's ``motors_metadata.json``, ``simfile_to_motor.json`` and
-    ///     ``manufacturers.json``.
+    ///     ``manufacturers.json``. Default: ``$ROCKETGRAM_CATALOG``, else ``catalog/`` in the
+    ///     working directory (the command line's ``--catalog`` rule).
     ///
     /// Returns
     /// -------
@@ -463,9 +464,10 @@ impl PyCatalog {
     ///     The folder holds no motor files. (Single bad files do not raise: they are listed in
     ///     :attr:`Catalog.rejected`.)
     #[staticmethod]
-    fn open(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+    #[pyo3(signature = (path = None))]
+    fn open(py: Python<'_>, path: Option<PathBuf>) -> PyResult<Self> {
         let inner = py
-            .detach(|| Catalog::open(&path))
+            .detach(|| Catalog::open(&locate(path.as_deref())?))
             .map_err(PyRocketgramError::from)?;
         Ok(Self { inner })
     }

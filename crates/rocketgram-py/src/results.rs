@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyIterator, PyList};
 use rocketgram_core::GravityModel;
+use rocketgram_io::lookup::{Among, MotorName};
 use rocketgram_io::results::{Contents, FailureRecord, NomogramRecord, read_contents};
 
 use crate::config::{model_name, scale_name};
@@ -245,18 +246,19 @@ pub struct PyResults {
     /// The file.
     #[pyo3(get)]
     path: String,
+    file: PathBuf,
     records: Vec<Py<PyNomogramRecord>>,
+    /// The names of the records' motors, for lookups ([`rocketgram_io::lookup`]).
+    names: Vec<MotorName>,
     /// Motors whose nomogram failed in the run, in file order.
     #[pyo3(get)]
     failures: Vec<Py<PyFailure>>,
 }
 
-/// Lowercase without spaces, dashes and underscores, as the catalogue compares names.
-fn norm(name: &str) -> String {
-    name.chars()
-        .filter(|c| !matches!(c, ' ' | '-' | '_'))
-        .flat_map(char::to_lowercase)
-        .collect()
+impl PyResults {
+    fn among(&self) -> Among<'_, MotorName> {
+        Among::new(&self.names, &self.file)
+    }
 }
 
 #[pymethods]
@@ -269,15 +271,13 @@ impl PyResults {
 
     /// Designations of the records, in file order.
     #[getter]
-    fn designations(&self, py: Python<'_>) -> Vec<String> {
-        self.records
-            .iter()
-            .map(|r| r.bind(py).get().designation.clone())
-            .collect()
+    fn designations(&self) -> Vec<String> {
+        self.names.iter().map(|n| n.designation.clone()).collect()
     }
 
-    /// The record of one motor, by designation or common name (case, spaces and dashes
-    /// ignored).
+    /// The record of one motor, by the catalogue's rule (:meth:`Catalog.find`): exact
+    /// designation, then common name, then designations starting with ``name`` (case, spaces
+    /// and dashes ignored).
     ///
     /// Parameters
     /// ----------
@@ -293,7 +293,7 @@ impl PyResults {
     /// Raises
     /// ------
     /// MotorLookupError
-    ///     No record, or several, match; the message lists the candidates.
+    ///     No record, or several, match; the message lists the candidates or the closest names.
     #[pyo3(signature = (name, *, manufacturer = None))]
     fn find(
         &self,
@@ -301,59 +301,46 @@ impl PyResults {
         name: &str,
         manufacturer: Option<&str>,
     ) -> PyResult<Py<PyNomogramRecord>> {
-        let q = norm(name);
-        let maker = manufacturer.map(norm);
-        let pool: Vec<&Py<PyNomogramRecord>> = self
-            .records
-            .iter()
-            .filter(|r| {
-                let r = r.bind(py).get();
-                maker.as_ref().is_none_or(|m| {
-                    norm(&r.manufacturer) == *m || norm(&r.manufacturer_abbrev) == *m
-                })
-            })
-            .collect();
-        for field in [0, 1] {
-            let hits: Vec<&&Py<PyNomogramRecord>> = pool
-                .iter()
-                .filter(|r| {
-                    let r = r.bind(py).get();
-                    norm(if field == 0 {
-                        &r.designation
-                    } else {
-                        &r.common_name
-                    }) == q
-                })
-                .collect();
-            match hits.as_slice() {
-                [] => {}
-                [one] => return Ok((**one).clone_ref(py)),
-                many => {
-                    let names: Vec<String> = many
-                        .iter()
-                        .map(|r| {
-                            let r = r.bind(py).get();
-                            format!("{} ({})", r.designation, r.manufacturer)
-                        })
-                        .collect();
-                    return Err(lookup(format!(
-                        "`{name}` matches {} records of {}: {}; pass manufacturer=...",
-                        many.len(),
-                        self.path,
-                        names.join(", ")
-                    )));
-                }
-            }
-        }
-        let mut names = self.designations(py);
-        names.truncate(12);
-        Err(lookup(format!(
-            "no record `{name}`{} in {} ({} records, e.g. {})",
-            manufacturer.map_or_else(String::new, |m| format!(" of {m}")),
-            self.path,
-            self.records.len(),
-            names.join(", ")
-        )))
+        let i = self
+            .among()
+            .find(name, manufacturer)
+            .map_err(|e| PyRocketgramError::Io(e.into()))?;
+        Ok(self.records[i].clone_ref(py))
+    }
+
+    /// The records of some motors, in file order without duplicates: each of ``motors`` as
+    /// :meth:`find` gives it, or, without names, every record (of ``manufacturer`` if given).
+    ///
+    /// Parameters
+    /// ----------
+    /// motors : sequence of str, default ()
+    ///     Designations or common names.
+    /// manufacturer : str, optional
+    ///     Only this manufacturer's records (with ``motors``: where to look them up).
+    ///
+    /// Returns
+    /// -------
+    /// list of NomogramRecord
+    ///
+    /// Raises
+    /// ------
+    /// MotorLookupError
+    ///     A name matches no record, or several; no record of ``manufacturer``.
+    #[pyo3(signature = (motors = Vec::new(), *, manufacturer = None))]
+    fn select(
+        &self,
+        py: Python<'_>,
+        motors: Vec<String>,
+        manufacturer: Option<&str>,
+    ) -> PyResult<Vec<Py<PyNomogramRecord>>> {
+        let chosen = self
+            .among()
+            .select(&motors, manufacturer)
+            .map_err(|e| PyRocketgramError::Io(e.into()))?;
+        Ok(chosen
+            .into_iter()
+            .map(|i| self.records[i].clone_ref(py))
+            .collect())
     }
 
     fn __len__(&self) -> usize {
@@ -379,12 +366,11 @@ impl PyResults {
         PyList::new(py, self.records(py))?.try_iter()
     }
 
-    fn __contains__(&self, py: Python<'_>, name: &str) -> bool {
-        let q = norm(name);
-        self.records.iter().any(|r| {
-            let r = r.bind(py).get();
-            norm(&r.designation) == q || norm(&r.common_name) == q
-        })
+    /// Whether a name matches any record (as :meth:`find` would, ambiguous names included).
+    fn __contains__(&self, name: &str) -> bool {
+        self.among()
+            .matching(name, None)
+            .is_ok_and(|m| !m.hits.is_empty())
     }
 
     fn __repr__(&self) -> String {
@@ -395,10 +381,6 @@ impl PyResults {
             self.failures.len()
         )
     }
-}
-
-fn lookup(message: String) -> PyErr {
-    PyRocketgramError::Io(rocketgram_io::Error::MotorLookup(message)).into()
 }
 
 /// Reads a results file written by ``rocketgram nomograms``.
@@ -429,6 +411,11 @@ pub fn open_results(py: Python<'_>, path: PathBuf) -> PyResult<PyResults> {
         .detach(|| read_contents(&path))
         .map_err(PyRocketgramError::Io)?;
     let shown = path.display().to_string();
+    let names = contents
+        .nomograms
+        .iter()
+        .map(|r| MotorName::from(&r.motor))
+        .collect();
     let records = contents
         .nomograms
         .into_iter()
@@ -442,7 +429,9 @@ pub fn open_results(py: Python<'_>, path: PathBuf) -> PyResult<PyResults> {
         .collect::<PyResult<Vec<_>>>()?;
     Ok(PyResults {
         path: shown,
+        file: path,
         records,
+        names,
         failures,
     })
 }

@@ -1,14 +1,13 @@
 //! `rocketgram catalog list|show|check|fetch`.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::ExitCode;
 
-use anyhow::Context as _;
 use clap::{Args, Subcommand};
 use rocketgram_core::{Delays, ImpulseClass};
 use rocketgram_io::catalog::{
-    CATALOG_ENV, Catalog, CatalogCurve, CatalogMotor, DIAMETER_TOLERANCE_MM, Filter, locate_catalog,
+    Catalog, CatalogCurve, CatalogMotor, DIAMETER_TOLERANCE_MM, Filter, locate,
 };
 use rocketgram_io::{FileFormat, WarningKind};
 use serde::Serialize;
@@ -92,15 +91,13 @@ pub fn run(
     }
 }
 
-/// Finds (`--catalog`, `$ROCKETGRAM_CATALOG`, `./catalog`) and loads the catalogue.
+/// Finds (`--catalog`, `$ROCKETGRAM_CATALOG`, `./catalog`: [`locate`]) and loads the
+/// catalogue.
 ///
 /// # Errors
 /// No catalogue found, or it cannot be read.
 pub fn open(catalog: Option<&Path>) -> anyhow::Result<Catalog> {
-    let cwd = std::env::current_dir().context("cannot read the working directory")?;
-    let env = std::env::var_os(CATALOG_ENV);
-    let dir: PathBuf = locate_catalog(catalog, env.as_deref(), &cwd)?;
-    Ok(Catalog::open(&dir)?)
+    Ok(Catalog::open(&locate(catalog)?)?)
 }
 
 /// One line of `catalog list`.
@@ -147,12 +144,7 @@ fn list(args: &ListArgs, cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<E
         diameter_mm: args.diameter.map(|d| d * 1e3),
     };
     if let Some(m) = &args.manufacturer {
-        if cat.by_manufacturer(m).is_empty() {
-            anyhow::bail!(
-                "no manufacturer `{m}` in the catalogue; known: {}",
-                cat.manufacturer_names().join(", ")
-            );
-        }
+        cat.check_manufacturer(m)?;
     }
     let motors = cat.select(&filter);
     let rows: Vec<Row> = motors.iter().map(|m| Row::new(m)).collect();

@@ -1,4 +1,6 @@
-//! Where the catalogue is: `--catalog DIR`, else `$ROCKETGRAM_CATALOG`, else `./catalog`.
+//! Where the catalogue is: a folder given, else `$ROCKETGRAM_CATALOG`, else `./catalog`.
+//! The command line's `--catalog` and Python's `Catalog.open(path)` give the folder; both
+//! find the catalogue through [`locate`].
 
 use std::ffi::OsStr;
 use std::path::{Path, PathBuf};
@@ -12,42 +14,66 @@ pub const CATALOG_ENV: &str = "ROCKETGRAM_CATALOG";
 /// The catalogue folder looked for in the working directory when nothing else is given.
 pub const DEFAULT_CATALOG_DIR: &str = "catalog";
 
-/// Finds the catalogue folder.
-///
-/// `explicit` (the `--catalog` option) wins, else `env` (`$ROCKETGRAM_CATALOG`, ignored when
-/// empty), else `catalog/` in `cwd`. A folder given explicitly or by the environment is used or
-/// is an error: it is never silently replaced by the default. Relative paths are taken from `cwd`.
-///
-/// # Errors
-/// [`Error::Io`] naming a given folder that does not exist; [`Error::NoCatalog`] naming the
-/// folder (and what chose it) when it holds no `.eng` / `.rse` files.
-pub fn locate_catalog(explicit: Option<&Path>, env: Option<&OsStr>, cwd: &Path) -> Result<PathBuf> {
-    if let Some(dir) = explicit {
-        return given(cwd.join(dir), "--catalog");
-    }
-    if let Some(dir) = env.filter(|e| !e.is_empty()) {
-        return given(cwd.join(dir), concat!("$", "ROCKETGRAM_CATALOG"));
-    }
-    let dir = cwd.join(DEFAULT_CATALOG_DIR);
-    if has_motor_files(&dir) {
-        Ok(dir)
-    } else {
-        Err(Error::NoCatalog {
-            searched: format!(
-                "{} (the default; neither --catalog nor ${CATALOG_ENV} is set)",
-                dir.display()
+/// How the catalogue folder was chosen (named in errors).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CatalogChoice {
+    /// Given by the caller (`--catalog DIR`, `Catalog.open(path)`).
+    Given,
+    /// Named by `$ROCKETGRAM_CATALOG`.
+    Environment,
+    /// `./catalog`, as nothing else was given.
+    Default,
+}
+
+impl std::fmt::Display for CatalogChoice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Given => "the folder given",
+            Self::Environment => concat!("named by $", "ROCKETGRAM_CATALOG"),
+            Self::Default => concat!(
+                "the default, as no folder is given and $",
+                "ROCKETGRAM_CATALOG is not set"
             ),
         })
     }
 }
 
-fn given(dir: PathBuf, by: &str) -> Result<PathBuf> {
-    if !dir.is_dir() {
+/// Finds the catalogue folder: `explicit` if given, else [`CATALOG_ENV`] of this process,
+/// else [`DEFAULT_CATALOG_DIR`] in the working directory (see [`locate_catalog`]).
+///
+/// # Errors
+/// As [`locate_catalog`]; [`Error::Io`] if the working directory cannot be read.
+pub fn locate(explicit: Option<&Path>) -> Result<PathBuf> {
+    let cwd = std::env::current_dir().map_err(|source| Error::Io {
+        path: PathBuf::from("."),
+        source,
+    })?;
+    let env = std::env::var_os(CATALOG_ENV);
+    locate_catalog(explicit, env.as_deref(), &cwd)
+}
+
+/// Finds the catalogue folder.
+///
+/// `explicit` wins, else `env` (`$ROCKETGRAM_CATALOG`, ignored when empty), else `catalog/` in
+/// `cwd`. A folder given explicitly or by the environment is used or is an error: it is never
+/// silently replaced by the default. Relative paths are taken from `cwd`. Tested by
+/// `empty_folder_is_no_catalog_and_locate_prefers_the_option` (`tests/it/catalog.rs`).
+///
+/// # Errors
+/// [`Error::Io`] (not found) naming a given folder that does not exist; [`Error::NoCatalog`]
+/// naming the folder and how it was chosen when it holds no `.eng` / `.rse` files.
+pub fn locate_catalog(explicit: Option<&Path>, env: Option<&OsStr>, cwd: &Path) -> Result<PathBuf> {
+    let (dir, chosen_by) = match (explicit, env.filter(|e| !e.is_empty())) {
+        (Some(dir), _) => (cwd.join(dir), CatalogChoice::Given),
+        (None, Some(dir)) => (cwd.join(dir), CatalogChoice::Environment),
+        (None, None) => (cwd.join(DEFAULT_CATALOG_DIR), CatalogChoice::Default),
+    };
+    if chosen_by != CatalogChoice::Default && !dir.is_dir() {
         return Err(Error::Io {
             path: dir,
             source: std::io::Error::new(
                 std::io::ErrorKind::NotFound,
-                format!("catalogue folder given by {by} does not exist"),
+                format!("no such catalogue folder ({chosen_by})"),
             ),
         });
     }
@@ -55,7 +81,8 @@ fn given(dir: PathBuf, by: &str) -> Result<PathBuf> {
         Ok(dir)
     } else {
         Err(Error::NoCatalog {
-            searched: format!("{} (given by {by})", dir.display()),
+            dir,
+            chosen_by: Some(chosen_by),
         })
     }
 }

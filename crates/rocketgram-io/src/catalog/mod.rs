@@ -3,7 +3,7 @@
 //! The layout is ThrustCurve.org's: one folder per manufacturer holding `.eng` / `.rse` files
 //! named `<commonName>_<simfileId>.<ext>`, plus the metadata files of [`crate::metadata`] at the
 //! top. [`Catalog::open`] parses every motor file (in parallel), groups the curves into motors and
-//! indexes them; [`locate_catalog`] finds the folder from `--catalog`, `$ROCKETGRAM_CATALOG` or
+//! indexes them; [`locate`] finds the folder: the one given, else `$ROCKETGRAM_CATALOG`, else
 //! `./catalog`.
 //!
 //! Grouping: with `simfile_to_motor.json` a file belongs to the ThrustCurve motor id its simfile
@@ -21,6 +21,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::lookup::{norm_manufacturer, norm_name};
 use crate::metadata::{
     self, ManufacturerMeta, ManufacturersFile, MotorMeta, MotorsFile, SimfileMeta, SimfilesFile,
 };
@@ -28,7 +29,9 @@ use crate::motor_file::read_motor_file;
 use crate::parsed::{FileFormat, MotorFile, WarningKind};
 
 pub use index::{DIAMETER_TOLERANCE_MM, Filter};
-pub use locate::{CATALOG_ENV, DEFAULT_CATALOG_DIR, has_motor_files, locate_catalog};
+pub use locate::{
+    CATALOG_ENV, CatalogChoice, DEFAULT_CATALOG_DIR, has_motor_files, locate, locate_catalog,
+};
 pub use motor::{CatalogCurve, CatalogMotor, IMPULSE_MISMATCH_FRACTION};
 
 use index::Index;
@@ -123,7 +126,8 @@ impl Catalog {
         let paths = collect_motor_files(dir, &mut rejected)?;
         if paths.is_empty() {
             return Err(Error::NoCatalog {
-                searched: dir.display().to_string(),
+                dir: dir.to_owned(),
+                chosen_by: None,
             });
         }
         let (meta, bad_meta) = read_metadata(dir);
@@ -162,7 +166,7 @@ impl Catalog {
         let manufacturers: HashMap<String, &ManufacturerMeta> = meta
             .manufacturers
             .iter()
-            .map(|m| (index::norm_manufacturer(&m.name), m))
+            .map(|m| (norm_manufacturer(&m.name), m))
             .collect();
         let mut motors: Vec<CatalogMotor> = groups
             .into_iter()
@@ -343,8 +347,8 @@ fn group_key(file: &LoadedFile, simfiles: &BTreeMap<String, SimfileMeta>) -> Gro
         &file.folder
     };
     GroupKey::Files {
-        manufacturer: index::norm_manufacturer(manufacturer),
-        name: index::norm_name(&file.file.name),
+        manufacturer: norm_manufacturer(manufacturer),
+        name: norm_name(&file.file.name),
     }
 }
 

@@ -8,8 +8,8 @@ use rocketgram_core::{Delays, ImpulseClass, Motor};
 use serde::Serialize;
 
 use super::LoadedFile;
-use super::index::norm_manufacturer;
 use crate::delays::parse_delays;
+use crate::lookup::{MotorNames, made_by, norm_manufacturer};
 use crate::metadata::{DataSource, ManufacturerMeta, MotorMeta, SimfileMeta};
 use crate::parsed::{FileFormat, MotorFile, Warning, WarningKind};
 
@@ -183,11 +183,22 @@ impl CatalogMotor {
     /// punctuation and blanks ignored).
     #[must_use]
     pub fn has_manufacturer(&self, query: &str) -> bool {
-        let q = norm_manufacturer(query);
-        !q.is_empty()
-            && [&self.manufacturer, &self.manufacturer_abbrev, &self.folder]
-                .iter()
-                .any(|name| norm_manufacturer(name) == q)
+        made_by(self, query)
+    }
+}
+
+impl MotorNames for CatalogMotor {
+    fn designation(&self) -> &str {
+        &self.designation
+    }
+    fn common_name(&self) -> &str {
+        &self.common_name
+    }
+    fn manufacturer(&self) -> &str {
+        &self.manufacturer
+    }
+    fn manufacturer_names(&self) -> Vec<&str> {
+        vec![&self.manufacturer, &self.manufacturer_abbrev, &self.folder]
     }
 }
 

@@ -216,11 +216,12 @@ fn find_rules_and_messages() {
     let cat = open(dir.path());
     // Designation ignoring `-` and case.
     assert_eq!(cat.find("g80old").unwrap().designation, "G80-OLD");
-    // Same designation from two manufacturers: ask for --manufacturer.
+    // Same designation from two manufacturers: ask for the manufacturer (in words: the
+    // command line and Python add their own spelling of it).
     let err = cat.find("G80T").unwrap_err().to_string();
     assert!(err.contains("G80T (Public Missiles, Ltd.)"), "{err}");
     assert!(err.contains("G80T (AeroTech)"), "{err}");
-    assert!(err.contains("--manufacturer"), "{err}");
+    assert!(err.ends_with("; name the manufacturer to choose one"), "{err}");
     // Common name G80: all three.
     let err = cat.find("G80").unwrap_err().to_string();
     assert!(
@@ -352,10 +353,14 @@ fn no_motor_files_is_no_catalog() {
     write(dir.path(), "AeroTech/readme.txt", "x");
     write(dir.path(), metadata::MOTORS_FILE, r#"{"motors": {}}"#);
     let err = Catalog::open_with(dir.path(), fake_read).unwrap_err();
-    assert!(matches!(err, Error::NoCatalog { .. }), "{err}");
+    assert!(
+        matches!(&err, Error::NoCatalog { dir: d, chosen_by: None } if d == dir.path()),
+        "{err}"
+    );
     let msg = err.to_string();
     assert!(msg.contains(&dir.path().display().to_string()), "{msg}");
-    assert!(msg.contains("rocketgram catalog fetch"), "{msg}");
+    // The hint to download one names command-line flags: the command line adds it, not io.
+    assert!(!msg.contains("--"), "{msg}");
     let missing = dir.path().join("nope");
     assert!(matches!(
         Catalog::open_with(&missing, fake_read),
@@ -382,14 +387,32 @@ fn locate_order() {
     assert_eq!(locate_catalog(None, None, r).unwrap(), r.join("catalog"));
     // A given folder is used or is an error, never replaced by the default.
     let err = locate_catalog(Some(Path::new("missing")), None, r).unwrap_err();
+    assert!(
+        matches!(&err, Error::Io { path, source } if path == &r.join("missing")
+            && source.kind() == std::io::ErrorKind::NotFound),
+        "{err}"
+    );
     let msg = err.to_string();
     assert!(
-        msg.contains("missing") && msg.contains("--catalog"),
+        msg.contains("missing") && msg.contains("no such catalogue folder (the folder given)"),
         "{msg}"
     );
     let err = locate_catalog(None, Some(std::ffi::OsStr::new("empty")), r).unwrap_err();
-    assert!(matches!(err, Error::NoCatalog { .. }));
+    assert!(matches!(
+        err,
+        Error::NoCatalog {
+            chosen_by: Some(CatalogChoice::Environment),
+            ..
+        }
+    ));
     assert!(err.to_string().contains("ROCKETGRAM_CATALOG"), "{err}");
     let err = locate_catalog(None, None, &r.join("empty")).unwrap_err();
-    assert!(err.to_string().contains("neither --catalog"), "{err}");
+    assert!(matches!(
+        err,
+        Error::NoCatalog {
+            chosen_by: Some(CatalogChoice::Default),
+            ..
+        }
+    ));
+    assert!(err.to_string().contains("the default"), "{err}");
 }

@@ -166,6 +166,32 @@ impl MotorRecord {
     }
 }
 
+impl crate::lookup::MotorNames for MotorRecord {
+    fn designation(&self) -> &str {
+        &self.designation
+    }
+    fn common_name(&self) -> &str {
+        &self.common_name
+    }
+    fn manufacturer(&self) -> &str {
+        &self.manufacturer
+    }
+    fn manufacturer_names(&self) -> Vec<&str> {
+        vec![&self.manufacturer, &self.manufacturer_abbrev]
+    }
+}
+
+impl From<&MotorRecord> for crate::lookup::MotorName {
+    fn from(m: &MotorRecord) -> Self {
+        Self {
+            designation: m.designation.clone(),
+            common_name: m.common_name.clone(),
+            manufacturer: m.manufacturer.clone(),
+            manufacturer_abbrev: m.manufacturer_abbrev.clone(),
+        }
+    }
+}
+
 /// A thrust curve as two columns.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ThrustPoints {
