@@ -2,7 +2,7 @@
 
 The numerics are Rust (``rocketgram._core``); this package re-exports them and adds
 matplotlib plots (:mod:`rocketgram.plot`, install the ``plot`` extra). SI units throughout:
-kg, m, s, N, and ``K = rho A c_w`` in kg/m.
+kg, m, s, N, and ``K = rho A Cd`` in kg/m.
 
 Examples
 --------

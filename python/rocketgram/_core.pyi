@@ -11,6 +11,7 @@ _Path = str | os.PathLike[str]
 _Float1 = npt.NDArray[np.float64]
 _Float2 = npt.NDArray[np.float64]
 _Float3 = npt.NDArray[np.float64]
+# The names of the core's name tables (rocketgram_core::Named): model, gravity, k_scale.
 _Model = Literal["fm", "curve", "atmosphere"]
 _Gravity = Literal["constant", "inverse_square"]
 _Scale = Literal["log", "linear"]
@@ -147,6 +148,10 @@ class Motor:
     @property
     def plugged(self) -> bool: ...
     @property
+    def delays_list(self) -> str: ...
+    @property
+    def delays_text(self) -> str: ...
+    @property
     def total_impulse_ns(self) -> float: ...
     @property
     def burn_time_s(self) -> float: ...
@@ -281,6 +286,8 @@ def flight(
     g0: float = ...,
     gravity: _Gravity | None = None,
     rho: float | None = None,
+    steps: int | None = None,
+    segment_steps: int | None = None,
     trajectory: bool = False,
 ) -> FlightResult: ...
 @final
@@ -392,6 +399,8 @@ def surface(
     g0: float = ...,
     gravity: _Gravity | None = None,
     rho: float | None = None,
+    steps: int | None = None,
+    segment_steps: int | None = None,
 ) -> Surfaces: ...
 def nomogram(
     motor: Motor,
@@ -411,6 +420,8 @@ def nomogram(
     g0: float = ...,
     gravity: _Gravity | None = None,
     rho: float | None = None,
+    steps: int | None = None,
+    segment_steps: int | None = None,
 ) -> Nomogram: ...
 def standard_density(
     altitude_m: Sequence[float] | _Float1, *, temperature_offset: float = 0.0
@@ -450,6 +461,8 @@ def write_nomograms(
     g0: float = ...,
     gravity: _Gravity | None = None,
     rho: float | None = None,
+    steps: int | None = None,
+    segment_steps: int | None = None,
     progress: Callable[[int, int, str, str | None], object] | None = None,
 ) -> BatchReport: ...
 

@@ -89,12 +89,7 @@ def _motor_title(motor: Motor) -> str:
 def _motor_data(motor: Motor, nomo: Nomogram) -> str:
     """The second title line: the motor's data and how the chart was computed (plain text:
     mathtext parsing of a new string per page is the slowest part of a catalogue PDF)."""
-    if motor.delays_s:
-        delays = "delays " + ", ".join(_format_value(d) for d in motor.delays_s) + " s"
-        if motor.plugged:
-            delays += " or plugged"
-    else:
-        delays = "plugged (no ejection charge)" if motor.plugged else "no delays listed"
+    delays = f"delays {motor.delays_text}"
     return (
         f"class {motor.impulse_class},  total impulse {motor.total_impulse_ns:.1f} N·s,  "
         f"average thrust {motor.average_thrust_n:.1f} N,  burn time {motor.burn_time_s:.2f} s,  "
@@ -439,17 +434,17 @@ def _panel_title(ax: Axes, text: str) -> None:
 def _drag_panels(
     ax_d: Axes, ax_rho: Axes, ax_atm: Axes, nomo: Nomogram, k_lo: float, k_hi: float
 ) -> None:
-    """The left part of the chart: diameter and ``c_w`` give ``A c_w``; times ``rho`` gives K."""
+    """The left part of the chart: diameter and ``Cd`` give ``A Cd``; times ``rho`` gives K."""
     motor = nomo.motor
     rho_site = nomo.site_density_kg_m3
     rho_lo, rho_hi = 0.55, 1.30
     rho_lo = min(rho_lo, 0.9 * rho_site)
     rho_hi = max(rho_hi, 1.05 * rho_site)
-    # A c_w levels whose K at any density of the panel lies in the chart.
+    # A Cd levels whose K at any density of the panel lies in the chart.
     acw_levels = _round_levels(k_lo / rho_hi, k_hi / rho_lo, 9)
     label_box = {"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none"}
 
-    # Diameter over c_w: curves A c_w = const.
+    # Diameter over Cd: curves A Cd = const.
     cw = np.linspace(0.2, 1.2, 200)
     d_motor_mm = motor.diameter_m * 1e3
     d_lo, d_hi = 0.8 * d_motor_mm, 4.5 * d_motor_mm
@@ -474,7 +469,7 @@ def _drag_panels(
     ax_d.tick_params(labelsize=7)
     ax_d.grid(True, linewidth=0.3, alpha=0.5)
 
-    # K over rho: rays K = rho A c_w, sharing the K axis with the main panel.
+    # K over rho: rays K = rho A Cd, sharing the K axis with the main panel.
     rho = np.linspace(rho_lo, rho_hi, 50)
     for acw in acw_levels:
         ax_rho.plot(rho, rho * acw, color=DRAG_COLOR, linewidth=0.8)
@@ -551,7 +546,7 @@ def _panels(fig: Figure) -> tuple[Axes, Axes, Axes, Axes]:
 def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
     """Draws the nomogram of one motor (the paper's figure 1) on an A4-landscape figure.
 
-    Left: the rocket diameter over ``c_w`` gives ``A c_w``; the density panel (with the
+    Left: the rocket diameter over ``Cd`` gives ``A Cd``; the density panel (with the
     standard-atmosphere curve above it for the site altitude) turns it into ``K``, the
     vertical axis shared with the main panel. Main panel: liftoff mass (linear) by ``K``
     (the surfaces' scale, log by default), green ``h_S`` lines, red ``t_S`` lines, the delay

@@ -190,9 +190,7 @@ def _band(fig: Figure, y: float, h: float):  # type: ignore[no-untyped-def]
 
 def _contents_row(page: int, nomo: Nomogram) -> tuple[str, ...]:
     m = nomo.motor
-    delays = ", ".join(f"{d:g}" for d in m.delays_s)
-    if m.plugged:
-        delays = f"{delays}, P" if delays else "P"
+    delays = m.delays_list
     return (
         str(page),
         m.manufacturer,

@@ -147,3 +147,70 @@ fn motor_file_instead_of_catalogue() {
     assert_eq!(json["motor"]["plugged"], true);
     assert!(json["apex"]["h_s"].as_f64().unwrap() > 0.0);
 }
+
+/// `--model` and `--gravity` take the core's names (`Named::ALL`, with their descriptions as
+/// help); the kebab-case spelling of earlier versions still reads.
+#[test]
+fn named_options_use_the_core_name_tables() {
+    use clap::CommandFactory;
+    use rocketgram_core::{GravityModel, Model, Named};
+    let json = |gravity: &str| -> serde_json::Value {
+        let text = flight(&[
+            "--motor",
+            "J350W",
+            "--mass",
+            "4.5kg",
+            "--k",
+            "0.01",
+            "--model",
+            "curve",
+            "--gravity",
+            gravity,
+            "--json",
+        ])
+        .unwrap();
+        serde_json::from_str(&text).unwrap()
+    };
+    let (snake, kebab) = (json("inverse_square"), json("inverse-square"));
+    assert_eq!(snake, kebab);
+    assert_ne!(snake["apex"]["h_s"], json("constant")["apex"]["h_s"]);
+    assert_eq!(snake["model"], "curve");
+    let err = Cli::try_parse_from([
+        "rocketgram",
+        "flight",
+        "--motor",
+        "J350W",
+        "--mass",
+        "4",
+        "--k",
+        "0.01",
+        "--model",
+        "rk45",
+    ])
+    .unwrap_err();
+    assert_eq!(err.kind(), clap::error::ErrorKind::InvalidValue);
+    let text = err.to_string();
+    assert!(
+        text.contains("'rk45'") && text.contains("fm, curve, atmosphere"),
+        "{text}"
+    );
+    // The help lists each name with its description.
+    let mut cmd = Cli::command();
+    let help = cmd
+        .find_subcommand_mut("flight")
+        .unwrap()
+        .render_long_help()
+        .to_string();
+    for (_, name, about) in Model::ALL {
+        assert!(
+            help.contains(name) && help.contains(about),
+            "{name}: {help}"
+        );
+    }
+    for (_, name, about) in GravityModel::ALL {
+        assert!(
+            help.contains(name) && help.contains(about),
+            "{name}: {help}"
+        );
+    }
+}

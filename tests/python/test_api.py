@@ -115,6 +115,64 @@ def test_flight_equals_cli_json(j350w: rocketgram.Motor, model: str) -> None:
     assert len(r.warnings) == len(cli["warnings"])
 
 
+def test_steps_equal_cli_json(j350w: rocketgram.Motor) -> None:
+    """The flight settings the two sides share (one settings type in the bindings, one clap
+    definition): coarse steps change the result, and identically on both sides."""
+    exe = cli_binary()
+    if exe is None:
+        pytest.skip("rocketgram CLI not built (cargo build -p rocketgram-cli)")
+    out = subprocess.run(
+        [str(exe), "--catalog", str(catalog_dir()), "flight", "--motor", "J350W",
+         "--manufacturer", "AeroTech", "--mass", "4.5kg", "--k", "0.01", "--steps", "8",
+         "--segment-steps", "2", "--gravity", "constant", "--rho", "1.1", "--json"],
+        check=True, capture_output=True, text=True,
+    ).stdout
+    cli = json.loads(out)
+    coarse = rocketgram.flight(j350w, mass=4.5, k=0.01, steps=8, segment_steps=2,
+                               gravity="constant", rho=1.1)
+    assert coarse.h_s == cli["apex"]["h_s"] and coarse.t_s == cli["apex"]["t_s"]
+    fine = rocketgram.flight(j350w, mass=4.5, k=0.01, gravity="constant", rho=1.1)
+    assert coarse.h_s != fine.h_s
+
+
+def test_settings_keywords_are_checked(j350w: rocketgram.Motor) -> None:
+    with pytest.raises(TypeError, match=r"flight\(\) got an unexpected keyword argument 'grid'"):
+        rocketgram.flight(j350w, mass=4.5, k=0.01, grid=8)  # type: ignore[call-arg]
+    with pytest.raises(TypeError, match="site_altitude"):
+        rocketgram.flight(j350w, mass=4.5, k=0.01, site_altitude="high")  # type: ignore[arg-type]
+    with pytest.raises(rocketgram.InvalidValueError, match="gravity") as e:
+        rocketgram.surface(j350w, grid=4, gravity="flat")  # type: ignore[arg-type]
+    assert e.value.parameter == "gravity"
+
+
+def test_surface_axes_are_the_nomogram_axes(j350w: rocketgram.Motor) -> None:
+    """surface() and nomogram() build the chart axes in one place (core's nomogram::axes)."""
+    kwargs: dict[str, object] = {"grid": (10, 7), "k_scale": "linear", "site_altitude": 900.0}
+    s = rocketgram.surface(j350w, **kwargs)  # type: ignore[arg-type]
+    n = rocketgram.nomogram(j350w, **kwargs).surfaces  # type: ignore[arg-type]
+    np.testing.assert_array_equal(s.mass_kg, n.mass_kg)
+    np.testing.assert_array_equal(s.k_kg_m, n.k_kg_m)
+    np.testing.assert_array_equal(s.apogee_m, n.apogee_m)
+    assert s.k_scale == n.k_scale == "linear"
+    # The default mass axis starts at 1.2 times the loaded motor (physics.md §5).
+    assert s.mass_kg[0] == pytest.approx(1.2 * j350w.loaded_mass_kg, rel=1e-12)
+    with pytest.raises(rocketgram.InvalidValueError, match="K grid points"):
+        rocketgram.surface(j350w, grid=(8, 1025))
+    with pytest.raises(rocketgram.InvalidValueError, match="extra apogee line"):
+        rocketgram.nomogram(j350w, grid=8, extra_apogee=[-3.0])
+
+
+def test_delay_texts(catalog: rocketgram.Catalog, j350w: rocketgram.Motor) -> None:
+    # The J350W's catalogue delays are "4,6,8,10,12,14" (ThrustCurve.org metadata).
+    assert j350w.delays_s == [4.0, 6.0, 8.0, 10.0, 12.0, 14.0] and not j350w.plugged
+    assert j350w.delays_list == "4,6,8,10,12,14"
+    assert j350w.delays_text == "4, 6, 8, 10, 12, 14 s"
+    # A motor sold plugged as well; one of its data files says plugged only ("P").
+    motors = catalog.motors(manufacturer="AeroTech")
+    both = next(m for m in motors if m.plugged and m.delays_s)
+    assert both.delays_list.endswith(",P") and both.delays_text.endswith(" s, or plugged")
+
+
 def test_trajectory_arrays(j350w: rocketgram.Motor) -> None:
     r = rocketgram.flight(j350w, mass=4.5, k=0.01, trajectory=True)
     traj = r.trajectory

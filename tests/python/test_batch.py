@@ -57,7 +57,7 @@ def test_a_raising_callback_stops_the_run_and_writes_nothing(
 
 
 def test_bad_arguments(catalog: rocketgram.Catalog, tmp_path: Path) -> None:
-    with pytest.raises(rocketgram.InvalidValueError, match="delay_tolerance"):
+    with pytest.raises(rocketgram.InvalidValueError, match="delay tolerance"):
         run(catalog, tmp_path / "x.mcap", delay_tolerance=0.0)
     with pytest.raises(rocketgram.InvalidValueError, match="threads"):
         run(catalog, tmp_path / "x.mcap", threads=0)

@@ -283,6 +283,38 @@ pub struct Delays {
 }
 
 impl Delays {
+    /// The delays as a short list, for tables: `4,6,8,P` (`P`: also sold plugged), `P` for
+    /// plugged only, `-` when none is known. Seconds are printed shortest (`4`, `6.5`). The one
+    /// list formatter of the command line, the bindings and the PDF (test `delay_texts`).
+    #[must_use]
+    pub fn list(&self) -> String {
+        let mut parts: Vec<String> = self.seconds.iter().map(|s| format!("{s}")).collect();
+        if self.plugged {
+            parts.push("P".to_owned());
+        }
+        if parts.is_empty() {
+            "-".to_owned()
+        } else {
+            parts.join(",")
+        }
+    }
+
+    /// The delays in words: `4, 6, 8 s`, `4, 6, 8 s, or plugged`, `plugged` (no ejection
+    /// charge) or `none listed` (test `delay_texts`).
+    #[must_use]
+    pub fn text(&self) -> String {
+        let seconds: Vec<String> = self.seconds.iter().map(|s| format!("{s}")).collect();
+        match (seconds.is_empty(), self.plugged) {
+            (true, true) => "plugged".to_owned(),
+            (true, false) => "none listed".to_owned(),
+            (false, plugged) => format!(
+                "{} s{}",
+                seconds.join(", "),
+                if plugged { ", or plugged" } else { "" }
+            ),
+        }
+    }
+
     /// The sold delay nearest to `ideal_s` (ties go to the shorter delay), if any is sold.
     #[must_use]
     pub fn nearest(&self, ideal_s: f64) -> Option<f64> {
@@ -439,5 +471,21 @@ mod tests {
         assert_eq!(d.nearest(8.1), Some(10.0));
         assert_eq!(d.nearest(30.0), Some(14.0));
         assert_eq!(Delays::default().nearest(3.0), None);
+    }
+
+    #[test]
+    fn delay_texts() {
+        let d = |seconds: &[f64], plugged| Delays {
+            seconds: seconds.to_vec(),
+            plugged,
+        };
+        assert_eq!(d(&[4.0, 6.5, 8.0], true).list(), "4,6.5,8,P");
+        assert_eq!(d(&[4.0, 6.5, 8.0], true).text(), "4, 6.5, 8 s, or plugged");
+        assert_eq!(d(&[0.0, 10.0], false).list(), "0,10");
+        assert_eq!(d(&[0.0, 10.0], false).text(), "0, 10 s");
+        assert_eq!(d(&[], true).list(), "P");
+        assert_eq!(d(&[], true).text(), "plugged");
+        assert_eq!(d(&[], false).list(), "-");
+        assert_eq!(d(&[], false).text(), "none listed");
     }
 }

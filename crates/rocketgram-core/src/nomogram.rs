@@ -67,11 +67,129 @@ impl Default for NomogramOptions {
             extra_apogee_m: Vec::new(),
             extra_apex_time_s: Vec::new(),
             delay_tolerance_s: 1.0,
-            // 20 rather than 40: 29 % less time per nomogram, and every line still passes its
-            // 1e-4 midpoint check (inserted points take care of the sharp bends).
+            // Every line of the real catalogue passes its 1e-4 midpoint check from 20 (points
+            // inserted where it misses take care of sharp bends): tests/it/nomogram.rs.
             support_points: 20,
         }
     }
+}
+
+/// Grid points per axis a nomogram may have.
+pub const GRID_POINTS: std::ops::RangeInclusive<usize> = 2..=1024;
+
+/// `Err(OutOfRange)` unless `value` is finite and `> 0`.
+fn positive(name: &'static str, value: f64, allowed: &'static str) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::OutOfRange {
+            name,
+            value,
+            allowed,
+        })
+    }
+}
+
+/// `Err(OutOfRange)` unless `range` is finite with `lowest <= min < max` (`lowest` excluded
+/// when `strict`).
+fn check_range(
+    name: &'static str,
+    (min, max): (f64, f64),
+    strict: bool,
+    allowed: &'static str,
+) -> Result<()> {
+    let low_ok = if strict { min > 0.0 } else { min >= 0.0 };
+    let bad = if !(min.is_finite() && low_ok) {
+        Some(min)
+    } else if !(max.is_finite() && max > min) {
+        Some(max)
+    } else {
+        None
+    };
+    bad.map_or(Ok(()), |value| {
+        Err(Error::OutOfRange {
+            name,
+            value,
+            allowed,
+        })
+    })
+}
+
+impl NomogramOptions {
+    /// Checks every option against its allowed range: grid points in [`GRID_POINTS`] on both
+    /// axes; a mass range finite with `0 < min < max`; a `K` range finite with
+    /// `0 <= min < max` (`0 < min` on a log scale); a delay tolerance finite and `> 0`; extra
+    /// lines finite and `> 0`; at least 2 support points. [`nomogram`] and [`axes`] call it;
+    /// tested by `options_are_validated` below.
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] naming the option, the value and the allowed range.
+    pub fn validate(&self) -> Result<()> {
+        for (name, points) in [
+            ("mass grid points", self.mass_points),
+            ("K grid points", self.k_points),
+        ] {
+            if !GRID_POINTS.contains(&points) {
+                return Err(Error::OutOfRange {
+                    name,
+                    value: points as f64,
+                    allowed: "2 to 1024 points",
+                });
+            }
+        }
+        if let Some(range) = self.mass_range_kg {
+            check_range("mass range", range, true, "finite, 0 < min < max kg")?;
+        }
+        if let Some(range) = self.k_range_kg_m {
+            let (strict, allowed) = match self.k_scale {
+                Scale::Log => (true, "finite, 0 < min < max kg/m on a log scale"),
+                Scale::Linear => (false, "finite, 0 <= min < max kg/m"),
+            };
+            check_range("K range", range, strict, allowed)?;
+        }
+        positive(
+            "delay tolerance",
+            self.delay_tolerance_s,
+            "finite and > 0 s",
+        )?;
+        for &m in &self.extra_apogee_m {
+            positive("extra apogee line", m, "finite and > 0 m")?;
+        }
+        for &t in &self.extra_apex_time_s {
+            positive("extra apex-time line", t, "finite and > 0 s")?;
+        }
+        if self.support_points < 2 {
+            return Err(Error::OutOfRange {
+                name: "support points",
+                value: self.support_points as f64,
+                allowed: ">= 2 per line piece",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The chart axes of a motor's nomogram: liftoff mass (linear) and `K` (on
+/// `options.k_scale`), over the options' ranges or else [`default_ranges`], with the options'
+/// grid points. The one construction of the axes, used by [`nomogram`] and by callers that
+/// want the surfaces alone ([`surfaces`]).
+///
+/// # Errors
+/// [`NomogramOptions::validate`]'s errors.
+pub fn axes(motor: &Motor, model: &FlightModel, options: &NomogramOptions) -> Result<(Axis, Axis)> {
+    options.validate()?;
+    let (default_mass, default_k) = default_ranges(motor, model);
+    let (m_lo, m_hi) = options.mass_range_kg.unwrap_or(default_mass);
+    let (k_lo, k_hi) = options.k_range_kg_m.unwrap_or(default_k);
+    let mass = Axis::new(
+        "liftoff mass",
+        m_lo,
+        m_hi,
+        options.mass_points,
+        Scale::Linear,
+    )?;
+    let k = Axis::new("K", k_lo, k_hi, options.k_points, options.k_scale)?;
+    Ok((mass, k))
 }
 
 /// The default chart ranges for a motor (`physics.md` §5, with a cap on the mass).
@@ -463,10 +581,11 @@ pub fn flying_range(values: &[f64], flags: &[u8]) -> Option<(f64, f64)> {
     (lo <= hi).then_some((lo, hi))
 }
 
-/// Sorted, de-duplicated targets: the round ones plus the caller's extra ones.
+/// Sorted, de-duplicated targets: the round ones plus the caller's extra ones (validated
+/// finite and > 0 by [`NomogramOptions::validate`]).
 fn targets(range: Option<(f64, f64)>, max_lines: usize, extra: &[f64]) -> Vec<f64> {
     let mut t = range.map_or_else(Vec::new, |(lo, hi)| round_levels(lo, hi, max_lines));
-    t.extend(extra.iter().copied().filter(|v| v.is_finite() && *v > 0.0));
+    t.extend(extra.iter().copied());
     t.sort_by(f64::total_cmp);
     t.dedup();
     t
@@ -475,31 +594,14 @@ fn targets(range: Option<(f64, f64)>, max_lines: usize, extra: &[f64]) -> Vec<f6
 /// Computes the whole nomogram of `motor` (prepared as `model`).
 ///
 /// # Errors
-/// [`Error::OutOfRange`] for invalid options (grid, ranges, tolerance), and errors of
+/// [`Error::OutOfRange`] for invalid options ([`NomogramOptions::validate`]), and errors of
 /// [`FlightModel::apex`] on the grid.
 pub fn nomogram(motor: &Motor, model: &FlightModel, options: &NomogramOptions) -> Result<Nomogram> {
-    let (default_mass, default_k) = default_ranges(motor, model);
-    let (m_lo, m_hi) = options.mass_range_kg.unwrap_or(default_mass);
-    let (k_lo, k_hi) = options.k_range_kg_m.unwrap_or(default_k);
-    if !(options.delay_tolerance_s.is_finite() && options.delay_tolerance_s > 0.0) {
-        return Err(Error::OutOfRange {
-            name: "delay tolerance",
-            value: options.delay_tolerance_s,
-            allowed: "finite and > 0 s",
-        });
-    }
-    let mass = Axis::new(
-        "liftoff mass",
-        m_lo,
-        m_hi,
-        options.mass_points,
-        Scale::Linear,
-    )?;
-    let k = Axis::new("K", k_lo, k_hi, options.k_points, options.k_scale)?;
+    let (mass, k) = axes(motor, model, options)?;
     let surfaces = surfaces(model, mass, k)?;
     let chart = Chart { model, mass, k };
     let trace = TraceOptions {
-        support_points: options.support_points.max(2),
+        support_points: options.support_points,
         ..TraceOptions::default()
     };
 
@@ -568,6 +670,74 @@ pub fn nomogram(motor: &Motor, model: &FlightModel, options: &NomogramOptions) -
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Each option's bound, on both sides: the defaults pass; each bad value is refused naming
+    /// the option and the value.
+    #[test]
+    fn options_are_validated() {
+        let ok = NomogramOptions::default();
+        assert_eq!(ok.validate(), Ok(()));
+        let refused = |o: NomogramOptions| match o.validate() {
+            Err(Error::OutOfRange { name, value, .. }) => (name, value),
+            other => panic!("{other:?}"),
+        };
+        let with = |f: &dyn Fn(&mut NomogramOptions)| {
+            let mut o = NomogramOptions::default();
+            f(&mut o);
+            o
+        };
+        assert_eq!(
+            refused(with(&|o| o.mass_points = 1)),
+            ("mass grid points", 1.0)
+        );
+        assert_eq!(
+            refused(with(&|o| o.k_points = 1025)),
+            ("K grid points", 1025.0)
+        );
+        assert_eq!(with(&|o| o.k_points = 1024).validate(), Ok(()));
+        assert_eq!(with(&|o| o.mass_points = 2).validate(), Ok(()));
+        assert_eq!(
+            refused(with(&|o| o.mass_range_kg = Some((0.0, 2.0)))),
+            ("mass range", 0.0)
+        );
+        assert_eq!(
+            refused(with(&|o| o.mass_range_kg = Some((2.0, 2.0)))),
+            ("mass range", 2.0)
+        );
+        // K may start at 0 (no drag) on a linear axis only.
+        let k0 = |scale| {
+            with(&move |o: &mut NomogramOptions| {
+                o.k_range_kg_m = Some((0.0, 0.1));
+                o.k_scale = scale;
+            })
+        };
+        assert_eq!(k0(Scale::Linear).validate(), Ok(()));
+        assert_eq!(refused(k0(Scale::Log)), ("K range", 0.0));
+        assert_eq!(
+            refused(with(&|o| o.k_range_kg_m = Some((0.01, f64::NAN)))).0,
+            "K range"
+        );
+        assert_eq!(
+            refused(with(&|o| o.delay_tolerance_s = 0.0)),
+            ("delay tolerance", 0.0)
+        );
+        assert_eq!(
+            refused(with(&|o| o.delay_tolerance_s = f64::INFINITY)).0,
+            "delay tolerance"
+        );
+        assert_eq!(
+            refused(with(&|o| o.extra_apogee_m = vec![3000.0, -1.0])),
+            ("extra apogee line", -1.0)
+        );
+        assert_eq!(
+            refused(with(&|o| o.extra_apex_time_s = vec![0.0])),
+            ("extra apex-time line", 0.0)
+        );
+        assert_eq!(
+            refused(with(&|o| o.support_points = 1)),
+            ("support points", 1.0)
+        );
+    }
 
     #[test]
     fn flying_range_edge_cases() {

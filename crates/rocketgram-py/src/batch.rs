@@ -5,12 +5,13 @@ use std::ops::ControlFlow;
 use std::path::PathBuf;
 
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use rocketgram_core::ImpulseClass;
 use rocketgram_core::nomogram::NomogramOptions;
 use rocketgram_io::batch::{BatchReport, BatchSetup, write_nomograms as run_batch};
 use rocketgram_io::catalog::Filter;
 
-use crate::config::Setup;
+use crate::config::Settings;
 use crate::error::{PyRocketgramError, invalid};
 use crate::motor::PyCatalog;
 
@@ -70,14 +71,14 @@ impl PyBatchReport {
 /// impulse_class : str, optional
 ///     Only this class, ``"A"`` to ``"O"``, ``"1/2A"``, ...
 /// grid : int, default 64
-///     Grid points on both axes.
+///     Grid points on both axes, 2 to 1024.
 /// threads : int, optional
 ///     Worker threads; default every core.
 /// extra_apogee : sequence of float, default ()
 ///     Apogee lines on top of the round ones (a waiver ceiling), m.
 /// delay_tolerance : float, default 1.0
 ///     Half width of the delay bands, s.
-/// site_altitude, model, temperature_offset, g0, gravity, rho
+/// site_altitude, model, temperature_offset, g0, gravity, rho, steps, segment_steps
 ///     As for :func:`flight`.
 /// progress : callable, optional
 ///     Called as ``progress(done, total, motor_designation, error_or_None)`` after each motor,
@@ -99,9 +100,7 @@ impl PyBatchReport {
 #[pyfunction]
 #[pyo3(signature = (catalog, path, *, motors = Vec::new(), manufacturer = None,
     impulse_class = None, grid = 64, threads = None, extra_apogee = Vec::new(),
-    delay_tolerance = 1.0, site_altitude = 0.0, model = "atmosphere".to_owned(),
-    temperature_offset = 0.0, g0 = rocketgram_core::STANDARD_GRAVITY, gravity = None,
-    rho = None, progress = None))]
+    delay_tolerance = 1.0, progress = None, **settings))]
 #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python function
 pub fn write_nomograms(
     py: Python<'_>,
@@ -114,33 +113,13 @@ pub fn write_nomograms(
     threads: Option<usize>,
     extra_apogee: Vec<f64>,
     delay_tolerance: f64,
-    site_altitude: f64,
-    model: String,
-    temperature_offset: f64,
-    g0: f64,
-    gravity: Option<String>,
-    rho: Option<f64>,
     progress: Option<Py<PyAny>>,
+    settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyBatchReport> {
-    if !(delay_tolerance.is_finite() && delay_tolerance > 0.0) {
-        return Err(invalid(
-            "delay_tolerance",
-            format!("delay_tolerance = {delay_tolerance} s: must be finite and > 0"),
-        )
-        .into());
-    }
     if threads == Some(0) {
         return Err(invalid("threads", "threads = 0: must be at least 1 (or None)").into());
     }
-    let (config, site) = Setup {
-        site_altitude_m: site_altitude,
-        model,
-        temperature_offset_k: temperature_offset,
-        g0_m_s2: g0,
-        gravity,
-        rho_kg_m3: rho,
-    }
-    .build()?;
+    let Settings { site, config } = Settings::from_kwargs("write_nomograms", settings)?;
     let class = impulse_class
         .map(str::parse::<ImpulseClass>)
         .transpose()
@@ -154,16 +133,19 @@ pub fn write_nomograms(
         .inner
         .selection(&motors, &filter)
         .map_err(PyRocketgramError::from)?;
+    let options = NomogramOptions {
+        mass_points: grid,
+        k_points: grid,
+        extra_apogee_m: extra_apogee,
+        delay_tolerance_s: delay_tolerance,
+        ..NomogramOptions::default()
+    };
+    // Bad options are the caller's error before any work, not a failure of every motor.
+    options.validate().map_err(PyRocketgramError::Core)?;
     let setup = BatchSetup {
         site,
         config,
-        options: NomogramOptions {
-            mass_points: grid,
-            k_points: grid,
-            extra_apogee_m: extra_apogee,
-            delay_tolerance_s: delay_tolerance,
-            ..NomogramOptions::default()
-        },
+        options,
         threads,
     };
     let total = chosen.len();

@@ -424,9 +424,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-/// `Result` of the bindings.
-pub type Result<T> = std::result::Result<T, PyRocketgramError>;
-
 /// A binding-level invalid argument.
 pub fn invalid(parameter: &'static str, message: impl Into<String>) -> PyRocketgramError {
     PyRocketgramError::Value {

@@ -2,10 +2,11 @@
 
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use rocketgram_core::{Drag, FlightModel, FlightStatus, FlightWarning, Rocket, Sample};
+use pyo3::types::PyDict;
+use rocketgram_core::{Drag, FlightModel, FlightWarning, Named, Rocket, Sample};
 
 use crate::arrays::vector;
-use crate::config::{Setup, model_name};
+use crate::config::Settings;
 use crate::error::{PyRocketgramError, invalid};
 use crate::motor::PyMotor;
 
@@ -75,7 +76,7 @@ pub struct PyFlightResult {
     status: &'static str,
     /// Liftoff mass, kg.
     liftoff_mass_kg: f64,
-    /// ``K = rho(site) A c_w`` at the site, kg/m.
+    /// ``K = rho(site) A Cd`` at the site, kg/m.
     k_site_kg_m: f64,
     /// Site altitude, m.
     site_altitude_m: f64,
@@ -110,14 +111,6 @@ pub struct PyFlightResult {
     warnings: Vec<(&'static str, f64)>,
     /// The sampled trajectory if asked for (``trajectory=True``), else None.
     trajectory: Option<Py<PyTrajectory>>,
-}
-
-fn status_name(s: FlightStatus) -> &'static str {
-    match s {
-        FlightStatus::Apex => "apex",
-        FlightStatus::NoLiftoff => "no_liftoff",
-        FlightStatus::SinksBeforeBurnout => "sinks_before_burnout",
-    }
 }
 
 fn warning_pair(w: &FlightWarning) -> (&'static str, f64) {
@@ -176,9 +169,9 @@ fn drag_of(
 /// diameter : float, optional
 ///     Body (reference) diameter, m; needs ``cd``.
 /// cd : float, optional
-///     Drag coefficient ``c_w`` of the body.
+///     Drag coefficient ``Cd`` of the body.
 /// k : float, optional
-///     Drag parameter ``K = rho A c_w`` at the site, kg/m (instead of ``diameter`` and ``cd``).
+///     Drag parameter ``K = rho A Cd`` at the site, kg/m (instead of ``diameter`` and ``cd``).
 /// site_altitude : float, default 0.0
 ///     Launch-site altitude above sea level, m.
 /// model : {"atmosphere", "curve", "fm"}, default "atmosphere"
@@ -193,6 +186,10 @@ fn drag_of(
 /// rho : float, optional
 ///     Air density for ``K`` from ``diameter``/``cd`` and for the constant-density models,
 ///     kg/m³; default the standard atmosphere at the site.
+/// steps : int, optional
+///     RK4 steps of the coast phase; default the engine's (chosen for 1e-7 accuracy).
+/// segment_steps : int, optional
+///     RK4 steps on every thrust-curve segment; default the engine's.
 /// trajectory : bool, default False
 ///     Also return the sampled trajectory (:class:`Trajectory`).
 ///
@@ -212,9 +209,8 @@ fn drag_of(
 /// >>> r = rocketgram.flight(motor, mass=4.5, diameter=0.12, cd=0.75)  # doctest: +SKIP
 /// >>> round(r.h_s)  # doctest: +SKIP
 #[pyfunction]
-#[pyo3(signature = (motor, *, mass, diameter = None, cd = None, k = None, site_altitude = 0.0,
-    model = "atmosphere".to_owned(), temperature_offset = 0.0, g0 = rocketgram_core::STANDARD_GRAVITY,
-    gravity = None, rho = None, trajectory = false))]
+#[pyo3(signature = (motor, *, mass, diameter = None, cd = None, k = None, trajectory = false,
+    **settings))]
 #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python function
 pub fn flight(
     py: Python<'_>,
@@ -223,23 +219,10 @@ pub fn flight(
     diameter: Option<f64>,
     cd: Option<f64>,
     k: Option<f64>,
-    site_altitude: f64,
-    model: String,
-    temperature_offset: f64,
-    g0: f64,
-    gravity: Option<String>,
-    rho: Option<f64>,
     trajectory: bool,
+    settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyFlightResult> {
-    let setup = Setup {
-        site_altitude_m: site_altitude,
-        model,
-        temperature_offset_k: temperature_offset,
-        g0_m_s2: g0,
-        gravity,
-        rho_kg_m3: rho,
-    };
-    let (config, site) = setup.build()?;
+    let Settings { site, config } = Settings::from_kwargs("flight", settings)?;
     let rocket = Rocket {
         liftoff_mass_kg: mass,
         drag: drag_of(diameter, cd, k)?,
@@ -265,8 +248,8 @@ pub fn flight(
     };
     Ok(PyFlightResult {
         designation: core_motor.designation.clone(),
-        model: model_name(prepared.model()),
-        status: status_name(a.status),
+        model: prepared.model().name(),
+        status: a.status.name(),
         liftoff_mass_kg: flight.liftoff_mass_kg,
         k_site_kg_m: flight.k_site_kg_m,
         site_altitude_m: site.altitude_m,

@@ -283,6 +283,20 @@ impl PyMotor {
         self.motor.delays.plugged
     }
 
+    /// The delays as a short list for tables, as ``rocketgram catalog list`` prints them:
+    /// ``"4,6,8,P"`` (``P``: also sold plugged), ``"P"``, ``"-"`` when none is known.
+    #[getter]
+    fn delays_list(&self) -> String {
+        self.motor.delays.list()
+    }
+
+    /// The delays in words, as ``rocketgram catalog show`` prints them: ``"4, 6, 8 s, or
+    /// plugged"``, ``"plugged"`` or ``"none listed"``.
+    #[getter]
+    fn delays_text(&self) -> String {
+        self.motor.delays.text()
+    }
+
     /// Total impulse of the selected curve, N s.
     #[getter]
     fn total_impulse_ns(&self) -> f64 {

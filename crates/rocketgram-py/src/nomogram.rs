@@ -3,15 +3,15 @@
 
 use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
-use rocketgram_core::FlightModel;
-use rocketgram_core::axis::Axis;
+use pyo3::types::PyDict;
 use rocketgram_core::nomogram::{
     self as core_nomogram, BestMass, DelayLine, FLAG_HIGH_MACH, FLAG_LOW_THRUST_TO_WEIGHT,
-    FLAG_NO_LIFTOFF, LevelLine, LinePiece, NomogramOptions, Quantity, Surfaces, default_ranges,
+    FLAG_NO_LIFTOFF, LevelLine, LinePiece, NomogramOptions, Quantity, Surfaces,
 };
+use rocketgram_core::{FlightModel, Named};
 
 use crate::arrays::{matrix, shaped, vector};
-use crate::config::{Setup, model_name, scale_name, scale_of};
+use crate::config::Settings;
 use crate::error::{PyRocketgramError, invalid};
 use crate::motor::PyMotor;
 
@@ -68,7 +68,7 @@ impl PySurfaces {
     /// Scale of the ``K`` axis: ``"log"`` or ``"linear"``.
     #[getter]
     fn k_scale(&self) -> &'static str {
-        scale_name(self.inner.k.scale)
+        self.inner.k.scale.name()
     }
     /// Apogee ``h_S`` above the site, m, shape ``(n_k, n_mass)``.
     #[getter]
@@ -99,7 +99,7 @@ impl PySurfaces {
     fn low_thrust_to_weight<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
         self.mask(py, FLAG_LOW_THRUST_TO_WEIGHT)
     }
-    /// Maximum Mach above 0.8, where a constant ``c_w`` is not credible (bool mask).
+    /// Maximum Mach above 0.8, where a constant ``Cd`` is not credible (bool mask).
     #[getter]
     fn high_mach<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
         self.mask(py, FLAG_HIGH_MACH)
@@ -118,7 +118,7 @@ impl PySurfaces {
             self.inner.mass.max,
             self.inner.k.min,
             self.inner.k.max,
-            scale_name(self.inner.k.scale)
+            self.inner.k.scale
         )
     }
 }
@@ -164,14 +164,6 @@ impl PyLinePiece {
     }
     fn __len__(&self) -> usize {
         self.inner.control.len()
-    }
-}
-
-fn quantity_name(q: Quantity) -> &'static str {
-    match q {
-        Quantity::Apogee => "apogee",
-        Quantity::ApexTime => "apex_time",
-        Quantity::CoastTime => "coast_time",
     }
 }
 
@@ -221,7 +213,7 @@ fn level_line(py: Python<'_>, line: LevelLine) -> PyResult<Py<PyLevelLine>> {
     Py::new(
         py,
         PyLevelLine {
-            quantity: quantity_name(line.quantity),
+            quantity: line.quantity.name(),
             target: line.target,
             unit: quantity_unit(line.quantity),
             pieces,
@@ -313,7 +305,7 @@ pub struct PyNomogram {
     site_altitude_m: f64,
     /// Temperature offset of the day, K.
     temperature_offset_k: f64,
-    /// Air density at the site, kg/m³ (``K = rho A c_w`` uses it).
+    /// Air density at the site, kg/m³ (``K = rho A Cd`` uses it).
     site_density_kg_m3: f64,
     /// The surfaces on the grid.
     surfaces: Py<PySurfaces>,
@@ -342,31 +334,23 @@ impl PyNomogram {
     }
 }
 
-/// The keyword arguments of `surface()` and `nomogram()` that are not flight settings.
-struct Chart {
-    grid: (usize, usize),
+/// The chart keyword arguments of `surface()` and `nomogram()` as the core's options (the
+/// other options at their defaults); checked by [`NomogramOptions::validate`].
+fn chart_options(
+    grid: Option<&Bound<'_, PyAny>>,
     mass_range: Option<(f64, f64)>,
     k_range: Option<(f64, f64)>,
-    k_scale: String,
-}
-
-/// The prepared model and the options of a nomogram.
-fn prepare(
-    motor: &rocketgram_core::Motor,
-    setup: &Setup,
-    chart: &Chart,
-) -> Result<(FlightModel, NomogramOptions), PyRocketgramError> {
-    let (config, site) = setup.build()?;
-    let model = FlightModel::new(motor, &site, &config)?;
-    let options = NomogramOptions {
-        mass_points: chart.grid.0,
-        k_points: chart.grid.1,
-        mass_range_kg: chart.mass_range,
-        k_range_kg_m: chart.k_range,
-        k_scale: scale_of(&chart.k_scale)?,
+    k_scale: &str,
+) -> PyResult<NomogramOptions> {
+    let (mass_points, k_points) = grid.map_or(Ok((64, 64)), grid_of)?;
+    Ok(NomogramOptions {
+        mass_points,
+        k_points,
+        mass_range_kg: mass_range,
+        k_range_kg_m: k_range,
+        k_scale: k_scale.parse().map_err(PyRocketgramError::Core)?,
         ..NomogramOptions::default()
-    };
-    Ok((model, options))
+    })
 }
 
 /// The apogee, apex-time and coast-time surfaces of a motor over liftoff mass and ``K``.
@@ -375,16 +359,16 @@ fn prepare(
 /// ----------
 /// motor : Motor
 /// grid : int or (int, int), default 64
-///     Grid points on both axes, or ``(mass points, K points)``.
+///     Grid points on both axes, or ``(mass points, K points)``; 2 to 1024 each.
 /// mass_range : (float, float), optional
 ///     Liftoff mass range, kg; default from 1.2 times the loaded motor to liftoff
 ///     thrust-to-weight 3.
 /// k_range : (float, float), optional
 ///     ``K`` range at the site, kg/m; default a body of the motor's diameter with
-///     ``c_w = 0.3`` up to four times that diameter with ``c_w = 1``.
+///     ``Cd = 0.3`` up to four times that diameter with ``Cd = 1``.
 /// k_scale : {"log", "linear"}, default "log"
 ///     Spacing of the ``K`` grid.
-/// site_altitude, model, temperature_offset, g0, gravity, rho
+/// site_altitude, model, temperature_offset, g0, gravity, rho, steps, segment_steps
 ///     As for :func:`flight`.
 ///
 /// Returns
@@ -395,57 +379,31 @@ fn prepare(
 /// Raises
 /// ------
 /// InvalidValueError
-///     A grid below 2 points, an empty or non-positive range, a mass below the loaded motor.
+///     A grid outside 2 to 1024 points, an empty or non-positive range, a mass below the
+///     loaded motor.
 #[pyfunction]
 #[pyo3(signature = (motor, *, grid = None, mass_range = None, k_range = None,
-    k_scale = "log".to_owned(), site_altitude = 0.0, model = "atmosphere".to_owned(),
-    temperature_offset = 0.0, g0 = rocketgram_core::STANDARD_GRAVITY, gravity = None, rho = None))]
-#[allow(clippy::too_many_arguments)] // the keyword arguments of the Python function
+    k_scale = "log", **settings))]
 pub fn surface(
     py: Python<'_>,
     motor: &PyMotor,
     grid: Option<&Bound<'_, PyAny>>,
     mass_range: Option<(f64, f64)>,
     k_range: Option<(f64, f64)>,
-    k_scale: String,
-    site_altitude: f64,
-    model: String,
-    temperature_offset: f64,
-    g0: f64,
-    gravity: Option<String>,
-    rho: Option<f64>,
+    k_scale: &str,
+    settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PySurfaces> {
-    let setup = Setup {
-        site_altitude_m: site_altitude,
-        model,
-        temperature_offset_k: temperature_offset,
-        g0_m_s2: g0,
-        gravity,
-        rho_kg_m3: rho,
-    };
-    let chart = Chart {
-        grid: grid.map_or(Ok((64, 64)), grid_of)?,
-        mass_range,
-        k_range,
-        k_scale,
-    };
+    let Settings { site, config } = Settings::from_kwargs("surface", settings)?;
+    let options = chart_options(grid, mass_range, k_range, k_scale)?;
     let core_motor = &motor.motor;
-    let inner = py.detach(|| -> Result<Surfaces, PyRocketgramError> {
-        let (model, options) = prepare(core_motor, &setup, &chart)?;
-        let (default_mass, default_k) = default_ranges(core_motor, &model);
-        let (m_lo, m_hi) = options.mass_range_kg.unwrap_or(default_mass);
-        let (k_lo, k_hi) = options.k_range_kg_m.unwrap_or(default_k);
-        let mass = Axis::new(
-            "liftoff mass",
-            m_lo,
-            m_hi,
-            options.mass_points,
-            rocketgram_core::axis::Scale::Linear,
-        )?;
-        let k = Axis::new("K", k_lo, k_hi, options.k_points, options.k_scale)?;
-        Ok(core_nomogram::surfaces(&model, mass, k)?)
-    })?;
-    Ok(PySurfaces { inner })
+    let inner = py.detach(|| -> rocketgram_core::Result<Surfaces> {
+        let model = FlightModel::new(core_motor, &site, &config)?;
+        let (mass, k) = core_nomogram::axes(core_motor, &model, &options)?;
+        core_nomogram::surfaces(&model, mass, k)
+    });
+    Ok(PySurfaces {
+        inner: inner.map_err(PyRocketgramError::Core)?,
+    })
 }
 
 /// The nomogram of a motor: surfaces, level lines, delay lines and best-mass curves.
@@ -458,14 +416,14 @@ pub fn surface(
 /// max_lines : int, default 15
 ///     At most this many round-valued lines per quantity.
 /// extra_apogee : sequence of float, default ()
-///     Apogee lines wanted on top of the round ones (e.g. a waiver ceiling), m.
+///     Apogee lines wanted on top of the round ones (e.g. a waiver ceiling), m; each > 0.
 /// extra_apex_time : sequence of float, default ()
-///     Apex-time lines wanted on top of the round ones, s.
+///     Apex-time lines wanted on top of the round ones, s; each > 0.
 /// delay_tolerance : float, default 1.0
-///     Half width of the delay bands, s.
+///     Half width of the delay bands, s; > 0.
 /// support_points : int, default 20
-///     Support points per line piece.
-/// site_altitude, model, temperature_offset, g0, gravity, rho
+///     Support points per line piece; at least 2.
+/// site_altitude, model, temperature_offset, g0, gravity, rho, steps, segment_steps
 ///     As for :func:`flight`.
 ///
 /// Returns
@@ -475,15 +433,13 @@ pub fn surface(
 /// Raises
 /// ------
 /// InvalidValueError
-///     A bad grid, range or tolerance.
+///     A bad grid, range, tolerance, extra line or support-point count.
 /// IntegrationError
 ///     A level line could not be fitted.
 #[pyfunction]
 #[pyo3(signature = (motor, *, grid = None, mass_range = None, k_range = None,
-    k_scale = "log".to_owned(), max_lines = 15, extra_apogee = Vec::new(),
-    extra_apex_time = Vec::new(), delay_tolerance = 1.0, support_points = 20,
-    site_altitude = 0.0, model = "atmosphere".to_owned(), temperature_offset = 0.0,
-    g0 = rocketgram_core::STANDARD_GRAVITY, gravity = None, rho = None))]
+    k_scale = "log", max_lines = 15, extra_apogee = Vec::new(),
+    extra_apex_time = Vec::new(), delay_tolerance = 1.0, support_points = 20, **settings))]
 #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python function
 pub fn nomogram(
     py: Python<'_>,
@@ -491,51 +447,38 @@ pub fn nomogram(
     grid: Option<&Bound<'_, PyAny>>,
     mass_range: Option<(f64, f64)>,
     k_range: Option<(f64, f64)>,
-    k_scale: String,
+    k_scale: &str,
     max_lines: usize,
     extra_apogee: Vec<f64>,
     extra_apex_time: Vec<f64>,
     delay_tolerance: f64,
     support_points: usize,
-    site_altitude: f64,
-    model: String,
-    temperature_offset: f64,
-    g0: f64,
-    gravity: Option<String>,
-    rho: Option<f64>,
+    settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyNomogram> {
-    let setup = Setup {
-        site_altitude_m: site_altitude,
-        model,
-        temperature_offset_k: temperature_offset,
-        g0_m_s2: g0,
-        gravity,
-        rho_kg_m3: rho,
-    };
-    let chart = Chart {
-        grid: grid.map_or(Ok((64, 64)), grid_of)?,
-        mass_range,
-        k_range,
-        k_scale,
+    let Settings { site, config } = Settings::from_kwargs("nomogram", settings)?;
+    let options = NomogramOptions {
+        max_lines,
+        extra_apogee_m: extra_apogee,
+        extra_apex_time_s: extra_apex_time,
+        delay_tolerance_s: delay_tolerance,
+        support_points,
+        ..chart_options(grid, mass_range, k_range, k_scale)?
     };
     let core_motor = &motor.get().motor;
-    let (model, nomo) = py.detach(|| -> Result<_, PyRocketgramError> {
-        let (model, mut options) = prepare(core_motor, &setup, &chart)?;
-        options.max_lines = max_lines;
-        options.extra_apogee_m = extra_apogee;
-        options.extra_apex_time_s = extra_apex_time;
-        options.delay_tolerance_s = delay_tolerance;
-        options.support_points = support_points;
-        let nomo = core_nomogram::nomogram(core_motor, &model, &options)?;
-        Ok((model, nomo))
-    })?;
+    let (model, nomo) = py
+        .detach(|| -> rocketgram_core::Result<_> {
+            let model = FlightModel::new(core_motor, &site, &config)?;
+            let nomo = core_nomogram::nomogram(core_motor, &model, &options)?;
+            Ok((model, nomo))
+        })
+        .map_err(PyRocketgramError::Core)?;
     PyNomogram::build(
         py,
         motor.unbind(),
         Site {
-            model: model_name(model.model()),
-            altitude_m: site_altitude,
-            temperature_offset_k: temperature_offset,
+            model: model.model().name(),
+            altitude_m: site.altitude_m,
+            temperature_offset_k: site.temperature_offset_k,
             density_kg_m3: model.site_density_kg_m3(),
         },
         nomo,

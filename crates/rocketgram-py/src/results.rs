@@ -6,11 +6,10 @@ use std::path::PathBuf;
 
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyIterator, PyList};
-use rocketgram_core::GravityModel;
+use rocketgram_core::Named;
 use rocketgram_io::lookup::{Among, MotorName};
 use rocketgram_io::results::{Contents, FailureRecord, NomogramRecord, read_contents};
 
-use crate::config::{model_name, scale_name};
 use crate::error::PyRocketgramError;
 use crate::motor::PyMotor;
 use crate::nomogram::{PyNomogram, Site};
@@ -79,7 +78,7 @@ pub struct PyNomogramRecord {
     /// Standard gravity, m/s².
     #[pyo3(get)]
     g0_m_s2: f64,
-    /// Density that turned a diameter and ``c_w`` into ``K``, kg/m³ (None: the site's).
+    /// Density that turned a diameter and ``Cd`` into ``K``, kg/m³ (None: the site's).
     #[pyo3(get)]
     rho_kg_m3: Option<f64>,
     /// Whether a Mach-dependent drag shape was used (``nomogram()`` cannot reproduce it).
@@ -123,13 +122,6 @@ impl PyNomogramRecord {
     }
 }
 
-fn gravity_name(g: GravityModel) -> &'static str {
-    match g {
-        GravityModel::Constant => "constant",
-        GravityModel::InverseSquare => "inverse_square",
-    }
-}
-
 fn record(py: Python<'_>, index: usize, r: NomogramRecord) -> PyResult<PyNomogramRecord> {
     let m = &r.motor;
     // The reader has checked that the record's motor is one the core accepts.
@@ -141,18 +133,20 @@ fn record(py: Python<'_>, index: usize, r: NomogramRecord) -> PyResult<PyNomogra
     kwargs.set_item("grid", (o.mass_points, o.k_points))?;
     kwargs.set_item("mass_range", o.mass_range_kg)?;
     kwargs.set_item("k_range", o.k_range_kg_m)?;
-    kwargs.set_item("k_scale", scale_name(o.k_scale))?;
+    kwargs.set_item("k_scale", o.k_scale.name())?;
     kwargs.set_item("max_lines", o.max_lines)?;
     kwargs.set_item("extra_apogee", o.extra_apogee_m.clone())?;
     kwargs.set_item("extra_apex_time", o.extra_apex_time_s.clone())?;
     kwargs.set_item("delay_tolerance", o.delay_tolerance_s)?;
     kwargs.set_item("support_points", o.support_points)?;
     kwargs.set_item("site_altitude", r.site.altitude_m)?;
-    kwargs.set_item("model", model_name(c.model))?;
+    kwargs.set_item("model", c.model.name())?;
     kwargs.set_item("temperature_offset", r.site.temperature_offset_k)?;
     kwargs.set_item("g0", c.gravity.g0_m_s2)?;
-    kwargs.set_item("gravity", gravity_name(c.gravity.model))?;
+    kwargs.set_item("gravity", c.gravity.model.name())?;
     kwargs.set_item("rho", c.density_kg_m3)?;
+    kwargs.set_item("steps", c.steps.coast)?;
+    kwargs.set_item("segment_steps", c.steps.per_segment)?;
     let flagged = PyDict::new(py);
     flagged.set_item(
         "low_thrust_to_weight",
@@ -164,7 +158,7 @@ fn record(py: Python<'_>, index: usize, r: NomogramRecord) -> PyResult<PyNomogra
         py,
         motor.clone_ref(py),
         Site {
-            model: model_name(c.model),
+            model: c.model.name(),
             altitude_m: r.site.altitude_m,
             temperature_offset_k: r.site.temperature_offset_k,
             density_kg_m3: r.site.density_kg_m3,
@@ -190,8 +184,8 @@ fn record(py: Python<'_>, index: usize, r: NomogramRecord) -> PyResult<PyNomogra
         temperature_offset_k: r.site.temperature_offset_k,
         site_density_kg_m3: r.site.density_kg_m3,
         speed_of_sound_m_s: r.site.speed_of_sound_m_s,
-        model: model_name(c.model),
-        gravity: gravity_name(c.gravity.model),
+        model: c.model.name(),
+        gravity: c.gravity.model.name(),
         g0_m_s2: c.gravity.g0_m_s2,
         rho_kg_m3: c.density_kg_m3,
         drag_shape: c.drag_shape.is_some(),

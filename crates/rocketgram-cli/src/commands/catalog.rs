@@ -5,7 +5,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use clap::{Args, Subcommand};
-use rocketgram_core::{Delays, ImpulseClass};
+use rocketgram_core::ImpulseClass;
 use rocketgram_io::catalog::{
     Catalog, CatalogCurve, CatalogMotor, DIAMETER_TOLERANCE_MM, Filter, locate,
 };
@@ -131,7 +131,7 @@ impl<'a> Row<'a> {
             total_impulse_ns: c.total_impulse_ns,
             average_thrust_n: c.average_thrust_n,
             burn_time_s: c.burn_time_s,
-            delays: format_delays(&m.delays),
+            delays: m.delays.list(),
             curves: m.curves().len(),
         }
     }
@@ -262,7 +262,7 @@ fn show(args: &ShowArgs, cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<E
     field(
         out,
         "delays",
-        &format!("{} (from \"{}\")", describe_delays(&m.delays), m.delays_raw),
+        &format!("{} (from \"{}\")", m.delays.text(), m.delays_raw),
     )?;
     field(out, "folder", &m.folder)?;
     if let Some(meta) = &m.metadata {
@@ -330,7 +330,7 @@ fn show_curve(c: &CatalogCurve, out: &mut dyn Write) -> std::io::Result<()> {
         f.propellant_mass_kg * 1e3,
         f.total_mass_kg * 1e3,
         f.delays_raw,
-        describe_delays(&f.delays),
+        f.delays.text(),
         if f.mass_curve.is_some() {
             ", mass curve"
         } else {
@@ -398,33 +398,6 @@ fn check(cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
     } else {
         ExitCode::FAILURE
     })
-}
-
-/// `4,6,8,P` for the table: delays in seconds, `P` when also sold plugged, `-` when none known.
-fn format_delays(d: &Delays) -> String {
-    let mut parts: Vec<String> = d.seconds.iter().map(|s| format!("{s}")).collect();
-    if d.plugged {
-        parts.push("P".to_owned());
-    }
-    if parts.is_empty() {
-        "-".to_owned()
-    } else {
-        parts.join(",")
-    }
-}
-
-/// `4, 6, 8 s, or plugged` for `show`.
-fn describe_delays(d: &Delays) -> String {
-    let seconds: Vec<String> = d.seconds.iter().map(|s| format!("{s}")).collect();
-    match (seconds.is_empty(), d.plugged) {
-        (true, true) => "plugged".to_owned(),
-        (true, false) => "none listed".to_owned(),
-        (false, plugged) => format!(
-            "{} s{}",
-            seconds.join(", "),
-            if plugged { ", or plugged" } else { "" }
-        ),
-    }
 }
 
 fn kind_name(k: WarningKind) -> String {

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 use rocketgram_core::{
-    Drag, Flight, FlightModel, FlightStatus, FlightWarning, LaunchSite, Model, Motor, Rocket,
+    Drag, Flight, FlightModel, FlightStatus, FlightWarning, LaunchSite, Motor, Named, Rocket,
 };
 use serde::Serialize;
 
@@ -34,10 +34,10 @@ pub struct FlightArgs {
     /// Body diameter: `120mm`, `4.75in` (bare number: mm); needs --cd
     #[arg(long, value_name = "LENGTH", value_parser = units::diameter_m, requires = "cd")]
     pub diameter: Option<f64>,
-    /// Drag coefficient c_w (Cd) of the body
+    /// Drag coefficient Cd of the body
     #[arg(long, value_name = "CD", value_parser = units::number, requires = "diameter")]
     pub cd: Option<f64>,
-    /// Drag parameter K = rho A c_w at the launch site, kg/m (instead of --diameter and --cd)
+    /// Drag parameter K = rho A Cd at the launch site, kg/m (instead of --diameter and --cd)
     #[arg(long, value_name = "K", value_parser = units::number)]
     pub k: Option<f64>,
     /// Site and model.
@@ -89,14 +89,6 @@ struct MotorSummary<'a> {
     plugged: bool,
 }
 
-fn model_name(m: Model) -> &'static str {
-    match m {
-        Model::Fm => "fm",
-        Model::Curve => "curve",
-        Model::Atmosphere => "atmosphere",
-    }
-}
-
 /// Runs `rocketgram flight`.
 ///
 /// # Errors
@@ -134,7 +126,7 @@ pub fn run(
                 delays_s: &motor.delays.seconds,
                 plugged: motor.delays.plugged,
             },
-            model: model_name(model),
+            model: model.name(),
             site_altitude_m: site.altitude_m,
             site_density_kg_m3: prepared.site_density_kg_m3(),
             flight: &flight,
@@ -185,7 +177,7 @@ fn print_text(
         flight.k_site_kg_m,
         site.altitude_m,
         prepared.site_density_kg_m3(),
-        model_name(prepared.model())
+        prepared.model()
     )?;
     writeln!(out)?;
     match a.status {

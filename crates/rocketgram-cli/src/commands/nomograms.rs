@@ -17,7 +17,7 @@ use rocketgram_io::catalog::{CatalogMotor, Filter};
 use serde::Serialize;
 
 use super::catalog::{self, parse_class};
-use super::setup::SetupArgs;
+use super::setup::{SetupArgs, grid_points};
 use crate::units;
 
 /// Arguments of `rocketgram nomograms`.
@@ -37,9 +37,8 @@ pub struct NomogramsArgs {
     #[command(flatten)]
     pub setup: SetupArgs,
     /// Grid points along each axis (mass and K)
-    #[arg(long, value_name = "N", default_value = "64",
-          value_parser = clap::value_parser!(u16).range(2..=1024))]
-    pub grid: u16,
+    #[arg(long, value_name = "N", default_value = "64", value_parser = grid_points)]
+    pub grid: usize,
     /// Worker threads (default: all cores)
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub threads: Option<u16>,
@@ -143,12 +142,6 @@ pub fn run(
     catalog_dir: Option<&Path>,
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
-    if !(args.delay_tolerance.is_finite() && args.delay_tolerance > 0.0) {
-        anyhow::bail!(
-            "--delay-tolerance {} s: must be finite and > 0",
-            args.delay_tolerance
-        );
-    }
     let is_pdf = args
         .out
         .extension()
@@ -164,12 +157,13 @@ pub fn run(
     let (site, config) = args.setup.site_and_config();
     site.validate()?;
     let options = NomogramOptions {
-        mass_points: usize::from(args.grid),
-        k_points: usize::from(args.grid),
+        mass_points: args.grid,
+        k_points: args.grid,
         extra_apogee_m: args.apogee_lines.clone(),
         delay_tolerance_s: args.delay_tolerance,
         ..NomogramOptions::default()
     };
+    options.validate()?;
     let cat = catalog::open(catalog_dir)?;
     let filter = Filter {
         manufacturer: args.manufacturer.clone(),

@@ -1,38 +1,90 @@
-//! Launch site and model flags shared by `rocketgram flight` and `rocketgram nomograms`.
+//! Launch site and model flags shared by `rocketgram flight` and `rocketgram nomograms`, and
+//! the value parsers built from the core's name tables.
 
-use clap::{Args, ValueEnum};
-use rocketgram_core::{FlightConfig, GravityModel, LaunchSite, Model};
+use std::ffi::OsStr;
+use std::marker::PhantomData;
+
+use clap::Args;
+use clap::builder::{PossibleValue, TypedValueParser};
+use clap::error::{ContextKind, ContextValue, ErrorKind};
+use rocketgram_core::nomogram::GRID_POINTS;
+use rocketgram_core::{FlightConfig, GravityModel, LaunchSite, Model, Named};
 
 use crate::units;
 
-/// The model level, as typed on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ModelArg {
-    /// Fehskens–Malewicki closed form: average thrust, mean mass, constant density and gravity
-    Fm,
-    /// The real thrust curve and mass law; constant density and gravity
-    Curve,
-    /// The thrust curve plus the standard atmosphere and inverse-square gravity (default)
-    Atmosphere,
-}
+/// The clap value parser of a [`Named`] option: its possible values and their help are the
+/// core's name table ([`Named::ALL`]). The kebab-case spelling of earlier versions
+/// (`inverse-square`) still reads, unlisted.
+#[derive(Debug)]
+pub struct NamedParser<T>(PhantomData<T>);
 
-impl From<ModelArg> for Model {
-    fn from(m: ModelArg) -> Self {
-        match m {
-            ModelArg::Fm => Self::Fm,
-            ModelArg::Curve => Self::Curve,
-            ModelArg::Atmosphere => Self::Atmosphere,
-        }
+impl<T> Clone for NamedParser<T> {
+    fn clone(&self) -> Self {
+        Self(PhantomData)
     }
 }
 
-/// The gravity model, as typed on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum GravityArg {
-    /// g0 everywhere
-    Constant,
-    /// g0 (r0 / (r0 + h))^2
-    InverseSquare,
+/// [`NamedParser`] for `T`.
+#[must_use]
+pub fn named<T: Named>() -> NamedParser<T> {
+    NamedParser(PhantomData)
+}
+
+impl<T: Named + Send + Sync> TypedValueParser for NamedParser<T> {
+    type Value = T;
+
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &OsStr,
+    ) -> Result<T, clap::Error> {
+        let text = value.to_string_lossy();
+        T::from_name(&text.replace('-', "_")).map_err(|_| {
+            let mut err = clap::Error::new(ErrorKind::InvalidValue).with_cmd(cmd);
+            if let Some(arg) = arg {
+                err.insert(
+                    ContextKind::InvalidArg,
+                    ContextValue::String(arg.to_string()),
+                );
+            }
+            err.insert(
+                ContextKind::InvalidValue,
+                ContextValue::String(text.into_owned()),
+            );
+            err.insert(
+                ContextKind::ValidValue,
+                ContextValue::Strings(T::names().iter().map(|n| (*n).to_owned()).collect()),
+            );
+            err
+        })
+    }
+
+    fn possible_values(&self) -> Option<Box<dyn Iterator<Item = PossibleValue> + '_>> {
+        Some(Box::new(T::ALL.iter().map(|(_, name, about)| {
+            PossibleValue::new(*name).help(*about)
+        })))
+    }
+}
+
+/// Grid points per axis, within the core's [`GRID_POINTS`].
+///
+/// # Errors
+/// Not a whole number, or outside the range (the message gives it).
+pub fn grid_points(text: &str) -> Result<usize, String> {
+    let n: usize = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a whole number"))?;
+    if GRID_POINTS.contains(&n) {
+        Ok(n)
+    } else {
+        Err(format!(
+            "{n} points: allowed {} to {} per axis",
+            GRID_POINTS.start(),
+            GRID_POINTS.end()
+        ))
+    }
 }
 
 /// Where the rocket flies and how its flight is modelled.
@@ -45,15 +97,15 @@ pub struct SetupArgs {
     #[arg(long, value_name = "KELVIN", value_parser = units::number, default_value = "0")]
     pub temperature_offset: f64,
     /// Model level
-    #[arg(long, value_enum, default_value = "atmosphere")]
-    pub model: ModelArg,
-    /// Gravity model (default: inverse-square for `atmosphere`, constant otherwise)
-    #[arg(long, value_enum)]
-    pub gravity: Option<GravityArg>,
+    #[arg(long, value_name = "MODEL", value_parser = named::<Model>(), default_value = "atmosphere")]
+    pub model: Model,
+    /// Gravity model (default: inverse_square for `atmosphere`, constant otherwise)
+    #[arg(long, value_name = "GRAVITY", value_parser = named::<GravityModel>())]
+    pub gravity: Option<GravityModel>,
     /// Standard gravity g0, m/s^2
     #[arg(long = "g", value_name = "G0", value_parser = units::number, default_value = "9.80665")]
     pub g0: f64,
-    /// Air density for K from a diameter and c_w, and for the constant-density models, kg/m^3
+    /// Air density for K from a diameter and Cd, and for the constant-density models, kg/m^3
     /// (default: the standard atmosphere at the site)
     #[arg(long, value_name = "RHO", value_parser = units::number)]
     pub rho: Option<f64>,
@@ -70,13 +122,10 @@ impl SetupArgs {
     /// engine when it prepares a motor).
     #[must_use]
     pub fn site_and_config(&self) -> (LaunchSite, FlightConfig) {
-        let mut config = FlightConfig::new(self.model.into());
+        let mut config = FlightConfig::new(self.model);
         config.gravity.g0_m_s2 = self.g0;
         if let Some(g) = self.gravity {
-            config.gravity.model = match g {
-                GravityArg::Constant => GravityModel::Constant,
-                GravityArg::InverseSquare => GravityModel::InverseSquare,
-            };
+            config.gravity.model = g;
         }
         config.density_kg_m3 = self.rho;
         if let Some(n) = self.steps {

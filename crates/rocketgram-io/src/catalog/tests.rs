@@ -221,7 +221,10 @@ fn find_rules_and_messages() {
     let err = cat.find("G80T").unwrap_err().to_string();
     assert!(err.contains("G80T (Public Missiles, Ltd.)"), "{err}");
     assert!(err.contains("G80T (AeroTech)"), "{err}");
-    assert!(err.ends_with("; name the manufacturer to choose one"), "{err}");
+    assert!(
+        err.ends_with("; name the manufacturer to choose one"),
+        "{err}"
+    );
     // Common name G80: all three.
     let err = cat.find("G80").unwrap_err().to_string();
     assert!(
