@@ -2,34 +2,42 @@
 //!
 //! The only crate of rocketgram that touches the file system or the network.
 //!
-//! - [`motor_file`]: the parsed content of one motor data file ([`MotorFile`]), shared by
+//! - [`parsed`]: the parsed content of one motor data file ([`MotorFile`]), built by
 //!   - [`eng`]: the RASP `.eng` parser, and
 //!   - [`rse`]: the RockSim `.rse` (XML) parser;
+//! - [`motor_file`]: [`read_motor_file`], which chooses the parser by extension;
 //! - [`delays`]: the delay field of both formats;
 //! - [`checks`]: plausibility warnings shared by both parsers;
 //! - [`metadata`]: ThrustCurve.org's `motors_metadata.json`, `simfile_to_motor.json`,
 //!   `manufacturers.json`;
-//! - [`catalog`]: a catalogue directory tree loaded and indexed;
+//! - [`catalog`]: a catalogue directory tree loaded and indexed, and where it is;
+//! - [`lookup`]: finding motors by the names people type (catalogue and results file);
 //! - [`fetch`]: the download from the ThrustCurve.org API;
 //! - [`atomic`]: writing files atomically (temporary file, then rename);
-//! - [`results`]: the nomogram results file (MCAP, JSON messages with a JSON Schema).
+//! - [`results`]: the nomogram results file (MCAP, JSON messages with a JSON Schema);
+//! - [`compute`]: a catalogue motor's nomogram as a results-file record;
+//! - [`batch`]: the nomograms of many motors, computed in parallel into one results file.
 #![warn(missing_docs)]
 
 pub mod atomic;
 pub mod batch;
 pub mod catalog;
 pub mod checks;
+pub mod compute;
 mod curve;
 pub mod delays;
 pub mod eng;
 pub mod error;
 pub mod fetch;
+pub mod lookup;
 pub mod metadata;
 pub mod motor_file;
 mod number;
+pub mod parsed;
 pub mod results;
 pub mod rse;
 pub mod units;
 
-pub use error::{Error, Location, Result};
-pub use motor_file::{FileFormat, MotorFile, Warning, WarningKind, read_motor_file};
+pub use error::{Error, Location, MessageAt, ReadStep, Result, WriteStep};
+pub use motor_file::read_motor_file;
+pub use parsed::{FileFormat, MotorFile, Warning, WarningKind};

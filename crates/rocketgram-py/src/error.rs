@@ -263,13 +263,54 @@ fn catalog_attrs(
     ])
 }
 
+/// What Python adds to an io error: the arguments that resolve it (the command line adds its
+/// flags instead, `rocketgram_cli::hint`).
+fn python_hint(e: &rocketgram_io::Error) -> &'static str {
+    use rocketgram_io::Error as E;
+    use rocketgram_io::lookup::LookupError as L;
+    match e {
+        E::NoCatalog { .. } => {
+            "; download a catalogue with rocketgram.Catalog.fetch(\"AeroTech\", \"catalog/\"), \
+             or pass the folder to Catalog.open(path) or set $ROCKETGRAM_CATALOG"
+        }
+        E::MotorLookup(L::Ambiguous { hint, .. }) if hint.names_manufacturer() => {
+            " (manufacturer=...)"
+        }
+        _ => "",
+    }
+}
+
+/// A `path` attribute.
+fn path_object(py: Python<'_>, path: &std::path::Path) -> PyResult<Py<PyAny>> {
+    Ok(path
+        .display()
+        .to_string()
+        .into_pyobject(py)?
+        .into_any()
+        .unbind())
+}
+
+/// `FileAccessError` (or `MissingFileError`) with `errno`, `strerror` and `filename`.
+fn os_error(path: &std::path::Path, source: &std::io::Error) -> (Class, Args) {
+    let class = if source.kind() == std::io::ErrorKind::NotFound {
+        Class::MissingFile
+    } else {
+        Class::FileAccess
+    };
+    let errno = source.raw_os_error().unwrap_or(ENOENT);
+    (
+        class,
+        Args::Os(errno, source.to_string(), path.display().to_string()),
+    )
+}
+
 impl PyRocketgramError {
     fn to_pyerr(&self, py: Python<'_>) -> PyResult<PyErr> {
         use rocketgram_io::{Error as IoE, Location};
         let message = match self {
             Self::Value { message, .. } => message.clone(),
             Self::Core(e) => e.to_string(),
-            Self::Io(e) => e.to_string(),
+            Self::Io(e) => format!("{e}{}", python_hint(e)),
             Self::Internal(m) => format!("internal error of the bindings (please report): {m}"),
         };
         let mut attrs: Vec<(&'static str, Py<PyAny>)> = Vec::new();
@@ -302,37 +343,39 @@ impl PyRocketgramError {
                     attrs.extend(catalog_attrs(py, path, Some(source.line()))?);
                     (Class::Catalog, Args::Message(message))
                 }
-                IoE::Io { path, source } => {
-                    let class = if source.kind() == std::io::ErrorKind::NotFound {
-                        Class::MissingFile
-                    } else {
-                        Class::FileAccess
-                    };
-                    let errno = source.raw_os_error().unwrap_or(ENOENT);
-                    (
-                        class,
-                        Args::Os(errno, source.to_string(), path.display().to_string()),
-                    )
-                }
-                IoE::Results { path, .. } => {
-                    attrs.push((
-                        "path",
-                        path.display()
-                            .to_string()
-                            .into_pyobject(py)?
-                            .into_any()
-                            .unbind(),
-                    ));
+                IoE::Io { path, source } => os_error(path, source),
+                IoE::NotMcap { path }
+                | IoE::ResultsRead { path, .. }
+                | IoE::NoSummary { path }
+                | IoE::WrongChannel { path, .. }
+                | IoE::SchemaVersion { path, .. }
+                | IoE::MalformedRecord { path, .. }
+                | IoE::InvalidRecord { path, .. } => {
+                    attrs.push(("path", path_object(py, path)?));
                     (Class::ResultsFile, Args::Message(message))
                 }
-                IoE::NoCatalog { searched } => {
-                    attrs.push(("path", searched.into_pyobject(py)?.into_any().unbind()));
+                // A disk error while writing is an OSError like any other; the rest is the
+                // MCAP layer refusing what it was given.
+                IoE::ResultsWrite { path, .. } => match e.os_error() {
+                    Some((path, source)) => os_error(path, source),
+                    None => {
+                        attrs.push(("path", path_object(py, path)?));
+                        (Class::ResultsFile, Args::Message(message))
+                    }
+                },
+                // The engine's numbers: a non-finite value is a numerical failure.
+                IoE::NonFinite { .. } => (Class::Integration, Args::Message(message)),
+                IoE::NoCatalog { dir, .. } => {
+                    attrs.extend(catalog_attrs(py, dir, None)?);
                     (Class::Catalog, Args::Message(message))
                 }
                 IoE::MotorLookup(_) => (Class::MotorLookup, Args::Message(message)),
                 // Not the caller's input: the machine (threads) or a stop the binding turns back
                 // into the Python exception that caused it.
-                IoE::Threads(_) | IoE::Cancelled { .. } => (Class::Base, Args::Message(message)),
+                IoE::Threads(_)
+                | IoE::Cancelled { .. }
+                | IoE::Panicked { .. }
+                | IoE::Encode { .. } => (Class::Base, Args::Message(message)),
                 IoE::Http { url, .. } => {
                     attrs.push(("url", url.into_pyobject(py)?.into_any().unbind()));
                     (Class::Download, Args::Message(message))
@@ -380,9 +423,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     }
     Ok(())
 }
-
-/// `Result` of the bindings.
-pub type Result<T> = std::result::Result<T, PyRocketgramError>;
 
 /// A binding-level invalid argument.
 pub fn invalid(parameter: &'static str, message: impl Into<String>) -> PyRocketgramError {

@@ -5,9 +5,9 @@ use std::path::PathBuf;
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use rocketgram_core::{Delays, ImpulseClass, MassCurve, ThrustCurve};
+use rocketgram_core::{ImpulseClass, MassCurve, ThrustCurve};
 use rocketgram_io::MotorFile;
-use rocketgram_io::catalog::{Catalog, CatalogCurve, CatalogMotor, Filter};
+use rocketgram_io::catalog::{Catalog, CatalogCurve, CatalogMotor, Filter, locate};
 use rocketgram_io::fetch::{FetchOptions, FetchReport, fetch_catalog};
 use rocketgram_io::metadata::DataSource;
 use rocketgram_io::results::MotorRecord;
@@ -190,29 +190,8 @@ impl PyMotor {
         py: Python<'_>,
         r: &MotorRecord,
     ) -> std::result::Result<Self, PyRocketgramError> {
-        let points: Vec<(f64, f64)> = r
-            .thrust_curve
-            .time_s
-            .iter()
-            .copied()
-            .zip(r.thrust_curve.thrust_n.iter().copied())
-            .collect();
-        let curve = ThrustCurve::new(&points)?;
-        let motor = rocketgram_core::Motor {
-            designation: r.designation.clone(),
-            manufacturer: r.manufacturer.clone(),
-            diameter_m: r.diameter_m,
-            length_m: r.length_m,
-            propellant_mass_kg: r.propellant_mass_kg,
-            loaded_mass_kg: r.loaded_mass_kg,
-            delays: Delays {
-                seconds: r.delays_s.clone(),
-                plugged: r.plugged,
-            },
-            curve: curve.clone(),
-            mass_curve: None,
-        };
-        motor.validate()?;
+        let motor = r.to_motor()?;
+        let curve = motor.curve.clone();
         let file = PyMotorCurve {
             path: r.source_file.clone(),
             format: r.format.name(),
@@ -302,6 +281,20 @@ impl PyMotor {
     #[getter]
     fn plugged(&self) -> bool {
         self.motor.delays.plugged
+    }
+
+    /// The delays as a short list for tables, as ``rocketgram catalog list`` prints them:
+    /// ``"4,6,8,P"`` (``P``: also sold plugged), ``"P"``, ``"-"`` when none is known.
+    #[getter]
+    fn delays_list(&self) -> String {
+        self.motor.delays.list()
+    }
+
+    /// The delays in words, as ``rocketgram catalog show`` prints them: ``"4, 6, 8 s, or
+    /// plugged"``, ``"plugged"`` or ``"none listed"``.
+    #[getter]
+    fn delays_text(&self) -> String {
+        self.motor.delays.text()
     }
 
     /// Total impulse of the selected curve, N s.
@@ -431,7 +424,7 @@ impl From<FetchReport> for PyFetchReport {
             downloaded: r.downloaded,
             skipped: r.skipped,
             failed: r.failed,
-            failures: r.failures,
+            failures: r.failures.iter().map(ToString::to_string).collect(),
             requests: r.requests,
         }
     }
@@ -467,10 +460,11 @@ impl PyCatalog {
     ///
     /// Parameters
     /// ----------
-    /// path : str or os.PathLike
+    /// path : str or os.PathLike, optional
     ///     A folder of ``.eng``/``.rse`` files (one subfolder per manufacturer), optionally with
     ///     ThrustCurve.org's ``motors_metadata.json``, ``simfile_to_motor.json`` and
-    ///     ``manufacturers.json``.
+    ///     ``manufacturers.json``. Default: ``$ROCKETGRAM_CATALOG``, else ``catalog/`` in the
+    ///     working directory (the command line's ``--catalog`` rule).
     ///
     /// Returns
     /// -------
@@ -484,9 +478,10 @@ impl PyCatalog {
     ///     The folder holds no motor files. (Single bad files do not raise: they are listed in
     ///     :attr:`Catalog.rejected`.)
     #[staticmethod]
-    fn open(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+    #[pyo3(signature = (path = None))]
+    fn open(py: Python<'_>, path: Option<PathBuf>) -> PyResult<Self> {
         let inner = py
-            .detach(|| Catalog::open(&path))
+            .detach(|| Catalog::open(&locate(path.as_deref())?))
             .map_err(PyRocketgramError::from)?;
         Ok(Self { inner })
     }

@@ -6,10 +6,10 @@ use std::path::PathBuf;
 
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyIterator, PyList};
-use rocketgram_core::GravityModel;
+use rocketgram_core::Named;
+use rocketgram_io::lookup::{Among, MotorName};
 use rocketgram_io::results::{Contents, FailureRecord, NomogramRecord, read_contents};
 
-use crate::config::{model_name, scale_name};
 use crate::error::PyRocketgramError;
 use crate::motor::PyMotor;
 use crate::nomogram::{PyNomogram, Site};
@@ -78,7 +78,7 @@ pub struct PyNomogramRecord {
     /// Standard gravity, m/s².
     #[pyo3(get)]
     g0_m_s2: f64,
-    /// Density that turned a diameter and ``c_w`` into ``K``, kg/m³ (None: the site's).
+    /// Density that turned a diameter and ``Cd`` into ``K``, kg/m³ (None: the site's).
     #[pyo3(get)]
     rho_kg_m3: Option<f64>,
     /// Whether a Mach-dependent drag shape was used (``nomogram()`` cannot reproduce it).
@@ -122,32 +122,10 @@ impl PyNomogramRecord {
     }
 }
 
-fn gravity_name(g: GravityModel) -> &'static str {
-    match g {
-        GravityModel::Constant => "constant",
-        GravityModel::InverseSquare => "inverse_square",
-    }
-}
-
-fn record(
-    py: Python<'_>,
-    path: &str,
-    index: usize,
-    r: NomogramRecord,
-) -> PyResult<PyNomogramRecord> {
+fn record(py: Python<'_>, index: usize, r: NomogramRecord) -> PyResult<PyNomogramRecord> {
     let m = &r.motor;
-    // A record the writer accepted always holds a valid motor; if the file was edited into
-    // an invalid one, say so as a results-file error naming the motor.
-    let motor = PyMotor::from_record(py, m).map_err(|e| {
-        PyErr::from(PyRocketgramError::Io(rocketgram_io::Error::Results {
-            path: PathBuf::from(path),
-            reason: format!(
-                "message {index} (motor {}): {}",
-                m.designation,
-                describe(&e)
-            ),
-        }))
-    })?;
+    // The reader has checked that the record's motor is one the core accepts.
+    let motor = PyMotor::from_record(py, m)?;
     let motor = Py::new(py, motor)?;
     let o = &r.options;
     let c = &r.flight_config;
@@ -155,18 +133,20 @@ fn record(
     kwargs.set_item("grid", (o.mass_points, o.k_points))?;
     kwargs.set_item("mass_range", o.mass_range_kg)?;
     kwargs.set_item("k_range", o.k_range_kg_m)?;
-    kwargs.set_item("k_scale", scale_name(o.k_scale))?;
+    kwargs.set_item("k_scale", o.k_scale.name())?;
     kwargs.set_item("max_lines", o.max_lines)?;
     kwargs.set_item("extra_apogee", o.extra_apogee_m.clone())?;
     kwargs.set_item("extra_apex_time", o.extra_apex_time_s.clone())?;
     kwargs.set_item("delay_tolerance", o.delay_tolerance_s)?;
     kwargs.set_item("support_points", o.support_points)?;
     kwargs.set_item("site_altitude", r.site.altitude_m)?;
-    kwargs.set_item("model", model_name(c.model))?;
+    kwargs.set_item("model", c.model.name())?;
     kwargs.set_item("temperature_offset", r.site.temperature_offset_k)?;
     kwargs.set_item("g0", c.gravity.g0_m_s2)?;
-    kwargs.set_item("gravity", gravity_name(c.gravity.model))?;
+    kwargs.set_item("gravity", c.gravity.model.name())?;
     kwargs.set_item("rho", c.density_kg_m3)?;
+    kwargs.set_item("steps", c.steps.coast)?;
+    kwargs.set_item("segment_steps", c.steps.per_segment)?;
     let flagged = PyDict::new(py);
     flagged.set_item(
         "low_thrust_to_weight",
@@ -178,7 +158,7 @@ fn record(
         py,
         motor.clone_ref(py),
         Site {
-            model: model_name(c.model),
+            model: c.model.name(),
             altitude_m: r.site.altitude_m,
             temperature_offset_k: r.site.temperature_offset_k,
             density_kg_m3: r.site.density_kg_m3,
@@ -204,8 +184,8 @@ fn record(
         temperature_offset_k: r.site.temperature_offset_k,
         site_density_kg_m3: r.site.density_kg_m3,
         speed_of_sound_m_s: r.site.speed_of_sound_m_s,
-        model: model_name(c.model),
-        gravity: gravity_name(c.gravity.model),
+        model: c.model.name(),
+        gravity: c.gravity.model.name(),
         g0_m_s2: c.gravity.g0_m_s2,
         rho_kg_m3: c.density_kg_m3,
         drag_shape: c.drag_shape.is_some(),
@@ -215,16 +195,6 @@ fn record(
         nomogram: Py::new(py, nomogram)?,
         kwargs: kwargs.unbind(),
     })
-}
-
-/// The message of a binding error, for wrapping it into another.
-fn describe(e: &PyRocketgramError) -> String {
-    match e {
-        PyRocketgramError::Core(e) => e.to_string(),
-        PyRocketgramError::Io(e) => e.to_string(),
-        PyRocketgramError::Value { message, .. } => message.clone(),
-        PyRocketgramError::Internal(m) => m.clone(),
-    }
 }
 
 /// A motor of the run whose nomogram is missing from the file, and why.
@@ -270,18 +240,19 @@ pub struct PyResults {
     /// The file.
     #[pyo3(get)]
     path: String,
+    file: PathBuf,
     records: Vec<Py<PyNomogramRecord>>,
+    /// The names of the records' motors, for lookups ([`rocketgram_io::lookup`]).
+    names: Vec<MotorName>,
     /// Motors whose nomogram failed in the run, in file order.
     #[pyo3(get)]
     failures: Vec<Py<PyFailure>>,
 }
 
-/// Lowercase without spaces, dashes and underscores, as the catalogue compares names.
-fn norm(name: &str) -> String {
-    name.chars()
-        .filter(|c| !matches!(c, ' ' | '-' | '_'))
-        .flat_map(char::to_lowercase)
-        .collect()
+impl PyResults {
+    fn among(&self) -> Among<'_, MotorName> {
+        Among::new(&self.names, &self.file)
+    }
 }
 
 #[pymethods]
@@ -294,15 +265,13 @@ impl PyResults {
 
     /// Designations of the records, in file order.
     #[getter]
-    fn designations(&self, py: Python<'_>) -> Vec<String> {
-        self.records
-            .iter()
-            .map(|r| r.bind(py).get().designation.clone())
-            .collect()
+    fn designations(&self) -> Vec<String> {
+        self.names.iter().map(|n| n.designation.clone()).collect()
     }
 
-    /// The record of one motor, by designation or common name (case, spaces and dashes
-    /// ignored).
+    /// The record of one motor, by the catalogue's rule (:meth:`Catalog.find`): exact
+    /// designation, then common name, then designations starting with ``name`` (case, spaces
+    /// and dashes ignored).
     ///
     /// Parameters
     /// ----------
@@ -318,7 +287,7 @@ impl PyResults {
     /// Raises
     /// ------
     /// MotorLookupError
-    ///     No record, or several, match; the message lists the candidates.
+    ///     No record, or several, match; the message lists the candidates or the closest names.
     #[pyo3(signature = (name, *, manufacturer = None))]
     fn find(
         &self,
@@ -326,59 +295,46 @@ impl PyResults {
         name: &str,
         manufacturer: Option<&str>,
     ) -> PyResult<Py<PyNomogramRecord>> {
-        let q = norm(name);
-        let maker = manufacturer.map(norm);
-        let pool: Vec<&Py<PyNomogramRecord>> = self
-            .records
-            .iter()
-            .filter(|r| {
-                let r = r.bind(py).get();
-                maker.as_ref().is_none_or(|m| {
-                    norm(&r.manufacturer) == *m || norm(&r.manufacturer_abbrev) == *m
-                })
-            })
-            .collect();
-        for field in [0, 1] {
-            let hits: Vec<&&Py<PyNomogramRecord>> = pool
-                .iter()
-                .filter(|r| {
-                    let r = r.bind(py).get();
-                    norm(if field == 0 {
-                        &r.designation
-                    } else {
-                        &r.common_name
-                    }) == q
-                })
-                .collect();
-            match hits.as_slice() {
-                [] => {}
-                [one] => return Ok((**one).clone_ref(py)),
-                many => {
-                    let names: Vec<String> = many
-                        .iter()
-                        .map(|r| {
-                            let r = r.bind(py).get();
-                            format!("{} ({})", r.designation, r.manufacturer)
-                        })
-                        .collect();
-                    return Err(lookup(format!(
-                        "`{name}` matches {} records of {}: {}; pass manufacturer=...",
-                        many.len(),
-                        self.path,
-                        names.join(", ")
-                    )));
-                }
-            }
-        }
-        let mut names = self.designations(py);
-        names.truncate(12);
-        Err(lookup(format!(
-            "no record `{name}`{} in {} ({} records, e.g. {})",
-            manufacturer.map_or_else(String::new, |m| format!(" of {m}")),
-            self.path,
-            self.records.len(),
-            names.join(", ")
-        )))
+        let i = self
+            .among()
+            .find(name, manufacturer)
+            .map_err(|e| PyRocketgramError::Io(e.into()))?;
+        Ok(self.records[i].clone_ref(py))
+    }
+
+    /// The records of some motors, in file order without duplicates: each of ``motors`` as
+    /// :meth:`find` gives it, or, without names, every record (of ``manufacturer`` if given).
+    ///
+    /// Parameters
+    /// ----------
+    /// motors : sequence of str, default ()
+    ///     Designations or common names.
+    /// manufacturer : str, optional
+    ///     Only this manufacturer's records (with ``motors``: where to look them up).
+    ///
+    /// Returns
+    /// -------
+    /// list of NomogramRecord
+    ///
+    /// Raises
+    /// ------
+    /// MotorLookupError
+    ///     A name matches no record, or several; no record of ``manufacturer``.
+    #[pyo3(signature = (motors = Vec::new(), *, manufacturer = None))]
+    fn select(
+        &self,
+        py: Python<'_>,
+        motors: Vec<String>,
+        manufacturer: Option<&str>,
+    ) -> PyResult<Vec<Py<PyNomogramRecord>>> {
+        let chosen = self
+            .among()
+            .select(&motors, manufacturer)
+            .map_err(|e| PyRocketgramError::Io(e.into()))?;
+        Ok(chosen
+            .into_iter()
+            .map(|i| self.records[i].clone_ref(py))
+            .collect())
     }
 
     fn __len__(&self) -> usize {
@@ -404,12 +360,11 @@ impl PyResults {
         PyList::new(py, self.records(py))?.try_iter()
     }
 
-    fn __contains__(&self, py: Python<'_>, name: &str) -> bool {
-        let q = norm(name);
-        self.records.iter().any(|r| {
-            let r = r.bind(py).get();
-            norm(&r.designation) == q || norm(&r.common_name) == q
-        })
+    /// Whether a name matches any record (as :meth:`find` would, ambiguous names included).
+    fn __contains__(&self, name: &str) -> bool {
+        self.among()
+            .matching(name, None)
+            .is_ok_and(|m| !m.hits.is_empty())
     }
 
     fn __repr__(&self) -> String {
@@ -420,10 +375,6 @@ impl PyResults {
             self.failures.len()
         )
     }
-}
-
-fn lookup(message: String) -> PyErr {
-    PyRocketgramError::Io(rocketgram_io::Error::MotorLookup(message)).into()
 }
 
 /// Reads a results file written by ``rocketgram nomograms``.
@@ -454,11 +405,16 @@ pub fn open_results(py: Python<'_>, path: PathBuf) -> PyResult<PyResults> {
         .detach(|| read_contents(&path))
         .map_err(PyRocketgramError::Io)?;
     let shown = path.display().to_string();
+    let names = contents
+        .nomograms
+        .iter()
+        .map(|r| MotorName::from(&r.motor))
+        .collect();
     let records = contents
         .nomograms
         .into_iter()
         .enumerate()
-        .map(|(i, r)| Py::new(py, record(py, &shown, i, r)?))
+        .map(|(i, r)| Py::new(py, record(py, i, r)?))
         .collect::<PyResult<Vec<_>>>()?;
     let failures = contents
         .failures
@@ -467,7 +423,9 @@ pub fn open_results(py: Python<'_>, path: PathBuf) -> PyResult<PyResults> {
         .collect::<PyResult<Vec<_>>>()?;
     Ok(PyResults {
         path: shown,
+        file: path,
         records,
+        names,
         failures,
     })
 }
