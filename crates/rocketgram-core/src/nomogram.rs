@@ -232,7 +232,7 @@ pub struct Surfaces {
     /// `FLAG_*` bits per grid point, same layout.
     pub flags: Vec<u8>,
     /// Largest Mach number of the flight, same layout (0 where the rocket does not fly).
-    /// Files of schema version 1 and 2 lack it: empty then.
+    /// Files of schema version 1 lack it: empty then.
     #[serde(default)]
     pub max_mach: Vec<f64>,
 }
@@ -444,11 +444,11 @@ pub struct Nomogram {
     /// The boundaries of the flagged regions, where they cross the chart: liftoff
     /// thrust-to-weight = [`MIN_THRUST_TO_WEIGHT`] (heavier rockets are below it) and maximum
     /// Mach number = [`MAX_CREDIBLE_MACH`] (lighter, less draggy rockets are above it).
-    /// Empty in files of schema versions 1 and 2.
+    /// Empty in files of schema version 1.
     #[serde(default)]
     pub limit_lines: Vec<LevelLine>,
     /// The heaviest liftoff mass that lifts off ([`FlightModel::heaviest_liftoff_mass_kg`]),
-    /// kg: heavier rockets stay on the pad. `None` in files of schema versions 1 and 2.
+    /// kg: heavier rockets stay on the pad. `None` in files of schema version 1.
     #[serde(default)]
     pub heaviest_liftoff_mass_kg: Option<f64>,
 }

@@ -109,6 +109,15 @@ impl PySurfaces {
     fn no_liftoff<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<bool>>> {
         self.mask(py, FLAG_NO_LIFTOFF)
     }
+    /// Largest Mach number of each flight (0 where the rocket does not fly), shape
+    /// ``(n_k, n_mass)``; ``None`` in results files of schema version 1.
+    #[getter]
+    fn max_mach<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
+        if self.inner.max_mach.is_empty() {
+            return Ok(None);
+        }
+        self.grid(py, &self.inner.max_mach).map(Some)
+    }
     fn __repr__(&self) -> String {
         format!(
             "Surfaces(n_mass={}, n_k={}, mass {:.3}..{:.3} kg, K {:.5}..{:.5} kg/m, {})",
@@ -174,7 +183,8 @@ fn quantity_unit(q: Quantity) -> &'static str {
 /// A level line ``quantity = target`` (no pieces when the target is out of reach).
 #[pyclass(module = "rocketgram._core", name = "LevelLine", frozen, get_all)]
 pub struct PyLevelLine {
-    /// ``"apogee"`` (h_S, m), ``"apex_time"`` (t_S, s) or ``"coast_time"`` (t_S - t_B, s).
+    /// ``"apogee"`` (h_S, m), ``"apex_time"`` (t_S, s), ``"coast_time"`` (t_S - t_B, s),
+    /// ``"max_mach"`` or ``"thrust_to_weight"`` (the limit lines, dimensionless).
     quantity: &'static str,
     /// The level, in ``unit``.
     target: f64,
@@ -316,6 +326,13 @@ pub struct PyNomogram {
     best_mass_apogee: Py<PyBestMass>,
     /// Best mass for time to apogee.
     best_mass_apex_time: Py<PyBestMass>,
+    /// The boundaries of the flagged regions: the ``"thrust_to_weight"`` line at the minimum
+    /// liftoff thrust-to-weight (heavier rockets are below it) and the ``"max_mach"`` line at the
+    /// largest credible Mach number (lighter, less draggy rockets are above it), traced on the
+    /// true surfaces; empty in results files of schema version 1.
+    limit_lines: Vec<Py<PyLevelLine>>,
+    /// The heaviest liftoff mass that lifts off, kg (``None`` in results files of schema version 1).
+    heaviest_liftoff_mass_kg: Option<f64>,
 }
 
 #[pymethods]
@@ -514,6 +531,8 @@ impl PyNomogram {
                 },
             )?,
             apogee_lines: level_lines(py, nomo.apogee_lines)?,
+            limit_lines: level_lines(py, nomo.limit_lines)?,
+            heaviest_liftoff_mass_kg: nomo.heaviest_liftoff_mass_kg,
             apex_time_lines: level_lines(py, nomo.apex_time_lines)?,
             delay_lines: nomo
                 .delay_lines
