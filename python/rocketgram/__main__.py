@@ -1,4 +1,4 @@
-"""``python -m rocketgram``: see :mod:`rocketgram.cli`."""
+"""``python -m rocketgram``: the ``rocketgram`` command (:mod:`rocketgram.cli`)."""
 
 import sys
 

@@ -1,268 +1,83 @@
-"""The ``python -m rocketgram`` command line: argparse subcommands.
+"""The ``rocketgram`` command of the Python package (also ``python -m rocketgram``).
 
-- ``nomograms``: a catalogue folder to a PDF in one go: computes the nomograms of the selected
-  motors in parallel (the same run as the Rust ``rocketgram nomograms``), keeps them in a
-  results file (MCAP) beside the PDF, and renders them.
-- ``render``: a results file of ``rocketgram nomograms`` to a PDF (contents page, one A4
-  page per motor) and optionally PNGs.
+It is the Rust command line itself (``crates/rocketgram-cli``, run through the bindings by
+``_core.cli_main``): every subcommand and every option is declared once, in clap, so help,
+defaults, units, errors and exit codes (0 done, 1 failure, 2 bad usage) are those of the
+``rocketgram`` binary that ``cargo`` builds. The commands that draw (``render``, and
+``nomograms -o FILE.pdf`` after computing the results file) are the Python functions
+registered here with :func:`command`; the binary without Python refuses them and says to
+install this package.
 
-Each subcommand is an ``add_<name>(subparsers)`` function that registers its parser and sets
-``func`` to a ``run_<name>(args) -> int``; :func:`main` dispatches and turns rocketgram's
-errors into one line on stderr and exit status 1.
+A drawing command gets the arguments clap parsed, as an ``argparse.Namespace`` with the
+clap argument ids as attributes (snake_case: ``results``, ``out``, ``motors``, ``png``,
+``dpi``, ``jobs``, ``no_progress``...; paths as ``str``, values in SI units), and returns its
+exit status. Adding one, e.g. ``site``:
+
+1. in ``crates/rocketgram-cli/src/commands/draw.rs``, a ``SiteArgs`` struct
+   (``#[derive(Args, Serialize)]``, its options with their help) and a ``Site(SiteArgs)``
+   variant of ``Command`` dispatched with ``draw(host, "site", &args)``;
+2. here::
+
+       @command("site")
+       def run_site(args: argparse.Namespace) -> int:
+           ...
+
+Ctrl-C: while Rust runs (catalogue loading, flights, computing nomograms) it ends the process
+at once, as in the binary; while Python draws it raises ``KeyboardInterrupt``, which removes
+the temporary files of the pages being written, and the command exits with status 130.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
-from collections.abc import Callable, Sequence
-from pathlib import Path
+import threading
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from typing import Any
 
-from rocketgram._core import (
-    Catalog,
-    open_results,
-    parse_length,
-    write_nomograms,
-)
-from rocketgram.exceptions import InvalidValueError, RocketgramError
+from rocketgram import _core
+from rocketgram.exceptions import RocketgramError
 
-__all__ = [
-    "add_nomograms",
-    "add_render",
-    "build_parser",
-    "main",
-    "run_nomograms",
-    "run_render",
-]
+__all__ = ["COMMANDS", "command", "main", "run_render"]
+
+DrawCommand = Callable[[argparse.Namespace], int]
+
+#: The drawing commands by name: what ``_core.cli_main`` calls back for them.
+COMMANDS: dict[str, DrawCommand] = {}
 
 
-def _typed(parse: Callable[[str], float]) -> Callable[[str], float]:
-    """An argparse ``type=`` from a unit-aware parser: its message becomes argparse's."""
+def command(name: str) -> Callable[[DrawCommand], DrawCommand]:
+    """Registers a drawing command under its clap subcommand's name."""
 
-    def convert(text: str) -> float:
-        try:
-            return parse(text)
-        except InvalidValueError as e:
-            raise argparse.ArgumentTypeError(str(e)) from None
+    def register(run: DrawCommand) -> DrawCommand:
+        COMMANDS[name] = run
+        return run
 
-    convert.__name__ = parse.__name__.removeprefix("parse_")
-    return convert
+    return register
 
 
-def _float(text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{text!r}: give a whole number of at least 1")
-    return value
-
-
-def _add_page_options(p: argparse.ArgumentParser) -> None:
-    """The options of every subcommand that draws pages."""
-    p.add_argument("--png", metavar="DIR", help="also write one PNG per motor page into DIR")
-    p.add_argument(
-        "--dpi", type=int, default=150, metavar="N", help="PNG resolution (default 150)"
-    )
-    p.add_argument(
-        "--jobs",
-        type=_positive_int,
-        default=os.cpu_count() or 1,
-        metavar="N",
-        help="processes drawing pages (default: every core)",
-    )
-    p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
-
-
-def add_nomograms(subparsers: Any) -> None:
-    """Registers ``nomograms``."""
-    p = subparsers.add_parser(
-        "nomograms",
-        help="compute the nomograms of catalogue motors and render them into a PDF",
-        description=(
-            "Computes the nomograms of the selected catalogue motors in parallel (the run of "
-            "`rocketgram nomograms`), writes them to a results file (MCAP; default: the PDF's "
-            "name with .mcap) and renders them into one PDF: contents page(s), then one A4 page "
-            "per motor. Values take units: 1400m, 4600ft; 3000m for --apogee-line."
-        ),
-    )
-    p.add_argument(
-        "--catalog",
-        metavar="DIR",
-        help="catalogue folder (default: $ROCKETGRAM_CATALOG, else ./catalog)",
-    )
-    p.add_argument(
-        "-o", "--out", required=True, metavar="PDF", help="the PDF to write (replaced atomically)"
-    )
-    p.add_argument(
-        "--results", metavar="MCAP", help="results file to keep (default: <PDF name>.mcap)"
-    )
-    p.add_argument("--manufacturer", metavar="NAME", help="only this manufacturer's motors")
-    p.add_argument(
-        "--motor",
-        action="append",
-        default=[],
-        metavar="NAME",
-        help="only this motor (designation or common name; repeat for several)",
-    )
-    p.add_argument("--class", dest="impulse_class", metavar="CLASS", help="only this class")
-    p.add_argument(
-        "--site-altitude",
-        type=_typed(parse_length),
-        default=0.0,
-        metavar="LENGTH",
-        help="launch site altitude above sea level, e.g. 1400m, 4600ft (default 0)",
-    )
-    p.add_argument(
-        "--temperature-offset",
-        type=_float,
-        default=0.0,
-        metavar="KELVIN",
-        help="the day's temperature minus the standard atmosphere's, K (default 0)",
-    )
-    p.add_argument(
-        "--model",
-        choices=("fm", "curve", "atmosphere"),
-        default="atmosphere",
-        help="flight model (default atmosphere)",
-    )
-    p.add_argument(
-        "--apogee-line",
-        type=_typed(parse_length),
-        action="append",
-        default=[],
-        metavar="LENGTH",
-        help="an apogee line on top of the round ones, e.g. a waiver ceiling (repeatable)",
-    )
-    p.add_argument(
-        "--delay-tolerance",
-        type=_float,
-        default=1.0,
-        metavar="S",
-        help="half width of the delay bands, s (default 1)",
-    )
-    p.add_argument(
-        "--grid", type=_positive_int, default=64, metavar="N", help="grid points per axis (64)"
-    )
-    p.add_argument(
-        "--threads", type=_positive_int, metavar="N", help="worker threads (default: all cores)"
-    )
-    _add_page_options(p)
-    p.set_defaults(func=run_nomograms)
-
-
-def run_nomograms(args: argparse.Namespace) -> int:
-    """Runs ``nomograms``: returns 0, or 1 when some motor failed (the others are rendered)."""
-    from rocketgram.render import _Progress, render_pdf
-
-    _check_dpi(args.dpi)
-    pdf = Path(args.out)
-    results_path = Path(args.results) if args.results else pdf.with_suffix(".mcap")
-    if results_path.resolve() == pdf.resolve():
-        raise SystemExit("rocketgram nomograms: error: --results must differ from --out")
-    catalog = Catalog.open(args.catalog)
-    bar: _Progress | None = None
-
-    def progress(done: int, total: int, designation: str, error: str | None) -> None:
-        nonlocal bar
-        if bar is None:
-            bar = _Progress(total, not args.no_progress, unit="motors", verb="computed")
-        if error is not None:
-            print(f"failed: {designation}: {error}", file=sys.stderr)
-        bar.step(designation)
-
-    report = write_nomograms(
-        catalog,
-        results_path,
-        motors=args.motor,
-        manufacturer=args.manufacturer,
-        impulse_class=args.impulse_class,
-        grid=args.grid,
-        threads=args.threads,
-        extra_apogee=args.apogee_line,
-        delay_tolerance=args.delay_tolerance,
-        site_altitude=args.site_altitude,
-        model=args.model,
-        temperature_offset=args.temperature_offset,
-        progress=progress,
-    )
-    if bar is not None:
-        bar.close()
-    print(
-        f"computed {report.done} of {report.total} motors ({len(report.failed)} failed) in "
-        f"{report.elapsed_s:.1f} s on {report.threads} threads; wrote {report.path}"
-    )
-    results = open_results(results_path)
-    if len(results) == 0:
-        print("no nomogram to render: every motor failed", file=sys.stderr)
-        return 1
-    rendered = render_pdf(
-        results, pdf, png_dir=args.png, progress=not args.no_progress, dpi=args.dpi,
-        source=results_path, workers=args.jobs,
-    )
-    print(
-        f"wrote {rendered.pdf} ({rendered.pages} pages) in {rendered.seconds:.1f} s"
-        + (f", {len(rendered.pngs)} PNGs in {args.png}" if args.png else "")
-    )
-    for manufacturer, designation, error in report.failed:
-        print(f"not in the PDF (failed): {designation} ({manufacturer}): {error}")
-    return 1 if report.failed else 0
-
-
-def _check_dpi(dpi: int) -> None:
-    if dpi < 10 or dpi > 1200:
-        raise SystemExit(f"rocketgram: error: --dpi {dpi}: allowed 10 to 1200")
-
-
-def add_render(subparsers: Any) -> None:
-    """Registers ``render``."""
-    p = subparsers.add_parser(
-        "render",
-        help="draw the nomograms of a results file into a PDF (and PNGs)",
-        description=(
-            "Draws every nomogram of a results file written by `rocketgram nomograms` into "
-            "one PDF: contents page(s) first (motor, class, total impulse, burn time, page), "
-            "then one A4 landscape page per motor."
-        ),
-    )
-    p.add_argument("results", help="results file (MCAP) of `rocketgram nomograms`")
-    p.add_argument(
-        "-o", "--out", required=True, metavar="PDF", help="the PDF to write (replaced atomically)"
-    )
-    p.add_argument(
-        "--motor",
-        action="append",
-        default=[],
-        metavar="NAME",
-        help="only this motor (designation or common name; repeat for several)",
-    )
-    p.add_argument(
-        "--manufacturer", metavar="NAME", help="only this manufacturer's motors (or: where to look)"
-    )
-    _add_page_options(p)
-    p.set_defaults(func=run_render)
-
-
+@command("render")
 def run_render(args: argparse.Namespace) -> int:
-    """Runs ``render``."""
+    """``render``, and the drawing half of ``nomograms -o FILE.pdf``: the records of a results
+    file (all, or ``--motor``/``--manufacturer``) into one PDF and optionally PNGs."""
     from rocketgram.render import render_pdf
 
-    _check_dpi(args.dpi)
-    results = open_results(args.results)
-    records = results.select(args.motor, manufacturer=args.manufacturer)
+    results = _core.open_results(args.results)
+    records = results.select(args.motors, manufacturer=args.manufacturer)
+    if not records:
+        print(f"error: {args.results}: no nomogram to render (every motor failed)", file=sys.stderr)
+        return 1
     report = render_pdf(
-        records, args.out, png_dir=args.png, progress=not args.no_progress, dpi=args.dpi,
-        source=args.results, workers=args.jobs,
+        records,
+        args.out,
+        png_dir=args.png,
+        progress=not args.no_progress,
+        dpi=args.dpi,
+        source=args.results,
+        workers=args.jobs or os.cpu_count() or 1,
     )
     pngs = f", {len(report.pngs)} PNGs in {args.png}" if args.png else ""
     print(
@@ -274,29 +89,41 @@ def run_render(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The parser of ``python -m rocketgram`` with every subcommand."""
-    parser = argparse.ArgumentParser(
-        prog="python -m rocketgram",
-        description="rocketgram: nomograms of apogee and time to apogee for rocket motors.",
-    )
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    add_nomograms(sub)
-    add_render(sub)
-    return parser
+@contextmanager
+def _sigint(handler: Any) -> Iterator[None]:
+    """``handler`` for SIGINT meanwhile (only the main thread may set handlers)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _draw(name: str, args: dict[str, Any]) -> int:
+    """What ``_core.cli_main`` calls for a drawing command: runs it with Python's Ctrl-C
+    handling, prints rocketgram's and the OS's errors as one line (as the Rust side does)."""
+    try:
+        with _sigint(signal.default_int_handler):
+            return COMMANDS[name](argparse.Namespace(**args))
+    except (RocketgramError, OSError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    finally:
+        sys.stdout.flush()
+        sys.stderr.flush()
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Parses ``argv`` (default ``sys.argv[1:]``), runs the subcommand, returns the exit
-    status: 0 done, 1 a rocketgram or OS error (one line on stderr), 2 bad usage."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    """Runs the command line on ``argv`` (default ``sys.argv[1:]``) and returns the exit
+    status: 0 done, 1 failure (one line on stderr), 2 bad usage, 130 interrupted."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    sys.stdout.flush()
     try:
-        status: int = args.func(args)
-    except (RocketgramError, OSError) as e:
-        print(f"{parser.prog} {args.command}: error: {e}", file=sys.stderr)
-        return 1
+        with _sigint(signal.SIG_DFL):
+            return _core.cli_main(["rocketgram", *args], _draw)
     except KeyboardInterrupt:
-        print(f"{parser.prog} {args.command}: interrupted", file=sys.stderr)
+        print("rocketgram: interrupted", file=sys.stderr)
         return 130
-    return status

@@ -745,10 +745,10 @@ fn a_batch_stopped_by_its_callback_writes_no_file_and_says_how_far_it_got() {
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
 
-/// `-o aerotech.pdf` (the Python command's output) is refused before any work, with the
-/// command that makes the PDF; nothing is written.
+/// `-o aerotech.pdf` in the plain binary (no drawing) is refused before any work, saying how
+/// to get the drawing command; nothing is written.
 #[test]
-fn cli_nomograms_refuses_a_pdf_output_and_names_the_python_command() {
+fn cli_nomograms_refuses_a_pdf_output_in_the_binary_and_names_the_package() {
     use clap::Parser;
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("aerotech.PDF");
@@ -763,7 +763,195 @@ fn cli_nomograms_refuses_a_pdf_output_and_names_the_python_command() {
     let mut text = Vec::new();
     let err = rocketgram_cli::run(rocketgram_cli::Cli::parse_from(argv), &mut text).unwrap_err();
     let msg = err.to_string();
-    assert!(msg.contains("writes the MCAP results file"), "{msg}");
-    assert!(msg.contains("python3 -m rocketgram nomograms"), "{msg}");
-    assert!(!out.exists());
+    assert!(msg.contains(rocketgram_cli::NEEDS_PYTHON), "{msg}");
+    assert!(msg.contains("pip install 'rocketgram[plot]'"), "{msg}");
+    assert!(
+        msg.contains("--out FILE.mcap writes the results file alone"),
+        "{msg}"
+    );
+    // `render` is refused the same way.
+    let argv = [
+        "rocketgram",
+        "render",
+        "x.mcap",
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    let err = rocketgram_cli::run(rocketgram_cli::Cli::parse_from(argv), &mut text).unwrap_err();
+    assert!(
+        err.to_string()
+            .starts_with("`rocketgram render`: drawing pages needs matplotlib"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+/// A host that draws: records what it was asked to draw and answers with `status`.
+struct Recorder {
+    drawn: Vec<rocketgram_cli::Drawing>,
+    status: rocketgram_cli::Exit,
+}
+
+impl rocketgram_cli::Host for Recorder {
+    fn can_draw(&self) -> bool {
+        true
+    }
+    fn draw(&mut self, drawing: &rocketgram_cli::Drawing) -> anyhow::Result<rocketgram_cli::Exit> {
+        self.drawn.push(drawing.clone());
+        Ok(self.status)
+    }
+}
+
+/// With a PDF, `nomograms` computes the results file (kept as --results), then hands the
+/// host the `render` of it with the page options, and fails when the drawing fails.
+#[test]
+fn cli_nomograms_to_pdf_computes_the_results_file_then_hands_over_render() {
+    use clap::Parser;
+    use rocketgram_cli::{Cli, Exit, run_with};
+    let dir = tempfile::tempdir().unwrap();
+    let pdf = dir.path().join("two.pdf");
+    let kept = dir.path().join("kept.mcap");
+    let png = dir.path().join("png");
+    let catalog_dir = shared_catalog();
+    let argv = [
+        "rocketgram",
+        "--catalog",
+        catalog_dir.to_str().unwrap(),
+        "nomograms",
+        "--motor",
+        "J350W",
+        "--motor",
+        "H128W",
+        "--grid",
+        "8",
+        "-o",
+        pdf.to_str().unwrap(),
+        "--results",
+        kept.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+        "--dpi",
+        "99",
+        "--no-progress",
+    ];
+    for status in [Exit::Success, Exit::Failure] {
+        let mut host = Recorder {
+            drawn: Vec::new(),
+            status,
+        };
+        let mut text = Vec::new();
+        let exit = run_with(Cli::parse_from(argv), &mut text, &mut host).unwrap();
+        assert_eq!(exit, status, "the drawing's status is the command's");
+        let names: Vec<String> = read_results(&kept)
+            .unwrap()
+            .into_iter()
+            .map(|r| r.motor.designation)
+            .collect();
+        assert_eq!(names, ["H128W", "J350W"]);
+        let [drawing] = host.drawn.as_slice() else {
+            panic!("{:?}", host.drawn)
+        };
+        assert_eq!(drawing.command, "render");
+        assert_eq!(
+            drawing.args,
+            serde_json::json!({
+                "results": kept.to_str().unwrap(),
+                "out": pdf.to_str().unwrap(),
+                "motors": [],
+                "manufacturer": null,
+                "png": png.to_str().unwrap(),
+                "dpi": 99,
+                "jobs": null,
+                "no_progress": true,
+            })
+        );
+        assert!(
+            String::from_utf8(text)
+                .unwrap()
+                .contains("2 of 2 motors done, 0 failed")
+        );
+        // The PDF is the host's to write; nothing else appears.
+        assert!(!pdf.exists() && !png.exists());
+    }
+    // Page options without a PDF, and a results file that would overwrite the PDF, are usage
+    // mistakes caught before any work.
+    let mcap = dir.path().join("n.mcap");
+    for bad in [
+        vec![
+            "--motor",
+            "J350W",
+            "-o",
+            mcap.to_str().unwrap(),
+            "--png",
+            "p",
+        ],
+        vec![
+            "--motor",
+            "J350W",
+            "-o",
+            pdf.to_str().unwrap(),
+            "--results",
+            pdf.to_str().unwrap(),
+        ],
+    ] {
+        let mut argv = vec!["rocketgram", "nomograms"];
+        argv.extend(bad);
+        let mut host = Recorder {
+            drawn: Vec::new(),
+            status: Exit::Success,
+        };
+        let err = run_with(Cli::parse_from(argv), &mut Vec::new(), &mut host).unwrap_err();
+        assert!(err.to_string().contains("--results"), "{err}");
+        assert!(host.drawn.is_empty());
+    }
+    assert!(!mcap.exists());
+}
+
+/// The exit statuses of the whole command line: 0 done, 1 failure, 2 bad usage (clap's).
+#[test]
+fn main_with_exit_statuses() {
+    use rocketgram_cli::{Binary, Exit, main_with};
+    let catalog_dir = shared_catalog();
+    let cat = catalog_dir.to_str().unwrap();
+    assert_eq!(
+        main_with(["rocketgram", "--version"], &mut Binary),
+        Exit::Success
+    );
+    assert_eq!(
+        main_with(["rocketgram", "flight", "--mass"], &mut Binary),
+        Exit::Usage
+    );
+    assert_eq!(
+        main_with(["rocketgram", "nomograms", "--grid", "1"], &mut Binary),
+        Exit::Usage
+    );
+    assert_eq!(
+        main_with(
+            [
+                "rocketgram",
+                "--catalog",
+                cat,
+                "catalog",
+                "show",
+                "J350W",
+                "--json"
+            ],
+            &mut Binary
+        ),
+        Exit::Success
+    );
+    assert_eq!(
+        main_with(
+            ["rocketgram", "--catalog", cat, "catalog", "show", "Z9999"],
+            &mut Binary
+        ),
+        Exit::Failure
+    );
+    assert_eq!(
+        main_with(
+            ["rocketgram", "render", "x.mcap", "-o", "x.pdf"],
+            &mut Binary
+        ),
+        Exit::Failure
+    );
 }

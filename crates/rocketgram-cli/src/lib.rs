@@ -1,8 +1,14 @@
-//! The rocketgram command line, as a library so that tests can run it in-process.
+//! The rocketgram command line, one definition for both installs: the `rocketgram` binary of
+//! this crate, and the `rocketgram` command of the Python package, which runs [`main_with`]
+//! through the bindings with a [`Host`] that draws the pages. Every subcommand and option is
+//! declared here (clap), so help, defaults, units parsing, errors and exit codes are the same in
+//! both; the drawing commands ([`commands::draw`]) are handed to the host, and the plain binary
+//! ([`Binary`]) refuses them, saying how to install the package.
 //!
-//! Each command parses its arguments, calls `rocketgram-io` / `rocketgram-core` and prints. Logic
-//! found here belongs in those crates.
+//! Each command parses its arguments, calls `rocketgram-io` / `rocketgram-core` and prints.
+//! Logic found here belongs in those crates. As a library, tests run it in-process.
 
+use std::ffi::OsString;
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -10,11 +16,19 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 pub mod commands;
+pub mod host;
+pub use host::{Binary, Drawing, Exit, Host, HostError, NEEDS_PYTHON};
 pub use rocketgram_io::units;
 
 /// Apogee and time-to-apogee nomograms for every motor of a catalogue.
 #[derive(Debug, Parser)]
-#[command(name = "rocketgram", version, about, propagate_version = true)]
+#[command(
+    name = "rocketgram",
+    bin_name = "rocketgram",
+    version,
+    about,
+    propagate_version = true
+)]
 pub struct Cli {
     /// Catalogue folder (default: $ROCKETGRAM_CATALOG, else ./catalog)
     #[arg(long, global = true, value_name = "DIR")]
@@ -31,8 +45,10 @@ pub enum Command {
     Catalog(commands::catalog::CatalogArgs),
     /// Apogee and time to apogee of one rocket on one motor
     Flight(commands::flight::FlightArgs),
-    /// Nomograms of many motors, in parallel, into one results file (MCAP)
+    /// Nomograms of many motors, in parallel, into one results file (MCAP), or into a PDF
     Nomograms(commands::nomograms::NomogramsArgs),
+    /// Draw the nomograms of a results file into a PDF and PNGs (in the Python package)
+    Render(commands::draw::RenderArgs),
 }
 
 /// The error and its causes as one line, leaving out a cause whose text the message before it
@@ -73,14 +89,57 @@ pub fn hint(err: &rocketgram_io::Error) -> Option<&'static str> {
     }
 }
 
-/// Runs a parsed command line, writing its output to `out`.
+/// Runs a parsed command line in the plain binary ([`Binary`]), writing its output to `out`.
 ///
 /// # Errors
-/// Any error of the command, to be printed as one line.
+/// Any error of the command, to be printed as one line ([`error_line`]).
 pub fn run(cli: Cli, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+    run_with(cli, out, &mut Binary).map(ExitCode::from)
+}
+
+/// Runs a parsed command line in `host`, writing its output to `out`.
+///
+/// # Errors
+/// Any error of the command, to be printed as one line ([`error_line`]).
+pub fn run_with(cli: Cli, out: &mut dyn Write, host: &mut dyn Host) -> anyhow::Result<Exit> {
+    let catalog = cli.catalog.as_deref();
     match cli.command {
-        Command::Catalog(args) => commands::catalog::run(args, cli.catalog.as_deref(), out),
-        Command::Flight(args) => commands::flight::run(&args, cli.catalog.as_deref(), out),
-        Command::Nomograms(args) => commands::nomograms::run(&args, cli.catalog.as_deref(), out),
+        Command::Catalog(args) => commands::catalog::run(args, catalog, out),
+        Command::Flight(args) => commands::flight::run(&args, catalog, out),
+        Command::Nomograms(args) => commands::nomograms::run(&args, catalog, out, host),
+        Command::Render(args) => {
+            out.flush()?;
+            commands::draw::draw(host, "render", &args)
+        }
+    }
+}
+
+/// The whole command line on `args` (the program name first) in `host`: parses (clap prints
+/// help, version and usage errors itself), runs with stdout as the output, prints an error as
+/// one line on stderr, and returns the exit status: 0 done, 1 failure, 2 bad usage. The
+/// `rocketgram` binary and the Python package's `rocketgram` command are this function.
+pub fn main_with<I, T>(args: I, host: &mut dyn Host) -> Exit
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            // Printing can fail only on a closed stdout or stderr; the status still says it.
+            let _ = e.print();
+            return Exit::from_code(i64::from(e.exit_code()));
+        }
+    };
+    let mut stdout = std::io::stdout().lock();
+    let result = run_with(cli, &mut stdout, host);
+    let flushed = stdout.flush();
+    match result.and_then(|exit| flushed.map(|()| exit).map_err(Into::into)) {
+        Ok(exit) => exit,
+        Err(e) if e.is::<HostError>() => Exit::Failure,
+        Err(e) => {
+            eprintln!("error: {}", error_line(&e));
+            Exit::Failure
+        }
     }
 }

@@ -1,17 +1,8 @@
-//! The `rocketgram` binary: parse the arguments, run, print errors as one line.
+//! The `rocketgram` binary: the command line without the drawing commands (those need the
+//! Python package, whose `rocketgram` command is the same command line with them).
 
 use std::process::ExitCode;
 
-use clap::Parser;
-
 fn main() -> ExitCode {
-    let cli = rocketgram_cli::Cli::parse();
-    let mut stdout = std::io::stdout().lock();
-    match rocketgram_cli::run(cli, &mut stdout) {
-        Ok(code) => code,
-        Err(err) => {
-            eprintln!("error: {}", rocketgram_cli::error_line(&err));
-            ExitCode::FAILURE
-        }
-    }
+    rocketgram_cli::main_with(std::env::args_os(), &mut rocketgram_cli::Binary).into()
 }

@@ -7,6 +7,7 @@
 
 mod arrays;
 mod batch;
+mod cli;
 mod config;
 mod error;
 mod flight;
@@ -22,6 +23,8 @@ use pyo3::prelude::*;
 mod _core {
     #[pymodule_export]
     use super::batch::{PyBatchReport, write_nomograms};
+    #[pymodule_export]
+    use super::cli::cli_main;
     #[pymodule_export]
     use super::flight::{PyFlightResult, PyTrajectory, flight, standard_density};
     #[pymodule_export]

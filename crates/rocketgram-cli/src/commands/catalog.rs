@@ -2,7 +2,6 @@
 
 use std::io::Write;
 use std::path::Path;
-use std::process::ExitCode;
 
 use clap::{Args, Subcommand};
 use rocketgram_core::ImpulseClass;
@@ -13,6 +12,7 @@ use rocketgram_io::{FileFormat, WarningKind};
 use serde::Serialize;
 
 use super::fetch;
+use crate::host::Exit;
 use crate::units;
 
 /// Arguments of `rocketgram catalog`.
@@ -78,11 +78,7 @@ pub(crate) fn parse_class(s: &str) -> Result<ImpulseClass, String> {
 ///
 /// # Errors
 /// Whatever the subcommand fails with.
-pub fn run(
-    args: CatalogArgs,
-    catalog: Option<&Path>,
-    out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+pub fn run(args: CatalogArgs, catalog: Option<&Path>, out: &mut dyn Write) -> anyhow::Result<Exit> {
     match args.command {
         CatalogCommand::List(a) => list(&a, &open(catalog)?, out),
         CatalogCommand::Show(a) => show(&a, &open(catalog)?, out),
@@ -137,7 +133,7 @@ impl<'a> Row<'a> {
     }
 }
 
-fn list(args: &ListArgs, cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+fn list(args: &ListArgs, cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<Exit> {
     let filter = Filter {
         manufacturer: args.manufacturer.clone(),
         class: args.class,
@@ -151,7 +147,7 @@ fn list(args: &ListArgs, cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<E
     if args.json {
         serde_json::to_writer_pretty(&mut *out, &rows)?;
         writeln!(out)?;
-        return Ok(ExitCode::SUCCESS);
+        return Ok(Exit::Success);
     }
     let header = [
         "designation",
@@ -230,15 +226,15 @@ fn list(args: &ListArgs, cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<E
             "{rejected} files could not be read; `rocketgram catalog check` lists them"
         )?;
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(Exit::Success)
 }
 
-fn show(args: &ShowArgs, cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+fn show(args: &ShowArgs, cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<Exit> {
     let m = cat.find_in(&args.motor, args.manufacturer.as_deref())?;
     if args.json {
         serde_json::to_writer_pretty(&mut *out, m)?;
         writeln!(out)?;
-        return Ok(ExitCode::SUCCESS);
+        return Ok(Exit::Success);
     }
     writeln!(
         out,
@@ -296,7 +292,7 @@ fn show(args: &ShowArgs, cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<E
     for c in m.curves() {
         show_curve(c, out)?;
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(Exit::Success)
 }
 
 fn show_curve(c: &CatalogCurve, out: &mut dyn Write) -> std::io::Result<()> {
@@ -343,7 +339,7 @@ fn show_curve(c: &CatalogCurve, out: &mut dyn Write) -> std::io::Result<()> {
     Ok(())
 }
 
-fn check(cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
+fn check(cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<Exit> {
     let s = cat.stats();
     let (mut eng, mut rse) = (0, 0);
     for c in cat.motors().iter().flat_map(CatalogMotor::curves) {
@@ -394,9 +390,9 @@ fn check(cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
         }
     }
     Ok(if cat.rejected().is_empty() {
-        ExitCode::SUCCESS
+        Exit::Success
     } else {
-        ExitCode::FAILURE
+        Exit::Failure
     })
 }
 

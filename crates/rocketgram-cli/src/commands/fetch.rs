@@ -2,11 +2,12 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use clap::Args;
 use rocketgram_io::fetch::{DEFAULT_BASE_URL, FetchEvent, FetchOptions, fetch_catalog};
+
+use crate::host::Exit;
 
 /// Arguments of `rocketgram catalog fetch`.
 #[derive(Debug, Args)]
@@ -32,11 +33,7 @@ pub struct FetchArgs {
 ///
 /// # Errors
 /// Invalid arguments, an unreachable API, an unknown manufacturer, an unwritable folder.
-pub fn run(
-    args: FetchArgs,
-    catalog: Option<&Path>,
-    out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+pub fn run(args: FetchArgs, catalog: Option<&Path>, out: &mut dyn Write) -> anyhow::Result<Exit> {
     if !(args.timeout.is_finite() && args.timeout > 0.0 && args.timeout <= 3600.0) {
         anyhow::bail!(
             "--timeout {}: must be a number of seconds in (0, 3600]",
@@ -103,8 +100,8 @@ pub fn run(
         dest.display()
     )?;
     Ok(if report.is_complete() {
-        ExitCode::SUCCESS
+        Exit::Success
     } else {
-        ExitCode::FAILURE
+        Exit::Failure
     })
 }

@@ -2,7 +2,6 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use clap::Args;
 use rocketgram_core::{
@@ -12,6 +11,7 @@ use serde::Serialize;
 
 use super::catalog;
 use super::setup::SetupArgs;
+use crate::host::Exit;
 use crate::units;
 
 /// Arguments of `rocketgram flight`.
@@ -98,7 +98,7 @@ pub fn run(
     args: &FlightArgs,
     catalog_dir: Option<&Path>,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
+) -> anyhow::Result<Exit> {
     let motor = motor_of(args, catalog_dir)?;
     let (site, config) = args.setup.site_and_config();
     let model = config.model;
@@ -136,7 +136,7 @@ pub fn run(
     } else {
         print_text(out, &motor, &args.drag_text(), &prepared, &site, &flight)?;
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(Exit::Success)
 }
 
 impl FlightArgs {

@@ -1,6 +1,7 @@
 //! One module per command.
 
 pub mod catalog;
+pub mod draw;
 pub mod fetch;
 pub mod flight;
 pub mod nomograms;

@@ -1,11 +1,13 @@
 //! `rocketgram nomograms`: the nomograms of a selection of catalogue motors, computed in
 //! parallel and streamed into one results file (`rocketgram_io::batch`), with a progress bar and
-//! an optional JSON index of what became of each motor.
+//! an optional JSON index of what became of each motor. With `--out FILE.pdf` the results file
+//! is kept beside it (`--results`) and then drawn into the PDF by the host
+//! ([`render`](super::draw::RenderArgs) in the Python package; the plain binary refuses before
+//! any work).
 
 use std::io::{IsTerminal, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 use std::time::Duration;
 
 use clap::Args;
@@ -17,7 +19,9 @@ use rocketgram_io::catalog::{CatalogMotor, Filter};
 use serde::Serialize;
 
 use super::catalog::{self, parse_class};
+use super::draw::{PageArgs, RenderArgs, draw};
 use super::setup::{SetupArgs, grid_points};
+use crate::host::{Exit, Host, NEEDS_PYTHON};
 use crate::units;
 
 /// Arguments of `rocketgram nomograms`.
@@ -42,7 +46,8 @@ pub struct NomogramsArgs {
     /// Worker threads (default: all cores)
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
     pub threads: Option<u16>,
-    /// Results file (MCAP)
+    /// Results file (MCAP); or a PDF, drawn from the results file (kept as --results) by the
+    /// Python package
     #[arg(
         long,
         short = 'o',
@@ -50,7 +55,10 @@ pub struct NomogramsArgs {
         default_value = "nomograms.mcap"
     )]
     pub out: PathBuf,
-    /// Also write `<out>.json`: one entry per motor with its status
+    /// With --out FILE.pdf: the results file to keep (default: the PDF's name with .mcap)
+    #[arg(long, value_name = "MCAP")]
+    pub results: Option<PathBuf>,
+    /// Also write `<results file>.json`: one entry per motor with its status
     #[arg(long)]
     pub json_index: bool,
     /// An apogee line on top of the round ones, e.g. a waiver ceiling: `3000m`, `10000ft`
@@ -60,6 +68,43 @@ pub struct NomogramsArgs {
     /// Half width of the delay bands, s
     #[arg(long, value_name = "S", value_parser = units::number, default_value = "1")]
     pub delay_tolerance: f64,
+    /// How pages are drawn.
+    #[command(flatten, next_help_heading = "Pages (with --out FILE.pdf)")]
+    pub pages: PageArgs,
+}
+
+impl NomogramsArgs {
+    /// Whether `--out` is a PDF.
+    fn pdf(&self) -> bool {
+        self.out
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("pdf"))
+    }
+
+    /// The results file: `--out`, or with a PDF `--results` (default `<pdf>.mcap`).
+    ///
+    /// # Errors
+    /// `--results` equal to the PDF, or page options without a PDF.
+    fn results_file(&self) -> anyhow::Result<PathBuf> {
+        if !self.pdf() {
+            if self.results.is_some() || self.pages.png.is_some() || self.pages.jobs.is_some() {
+                anyhow::bail!(
+                    "--results, --png and --jobs go with --out FILE.pdf; --out {} is the results \
+                     file itself",
+                    self.out.display()
+                );
+            }
+            return Ok(self.out.clone());
+        }
+        let results = self
+            .results
+            .clone()
+            .unwrap_or_else(|| self.out.with_extension("mcap"));
+        if results == self.out {
+            anyhow::bail!("--results must differ from --out");
+        }
+        Ok(results)
+    }
 }
 
 /// One motor in `<out>.json`.
@@ -87,9 +132,9 @@ struct Index<'a> {
     motors: &'a [IndexEntry],
 }
 
-/// The progress bar on stderr, hidden when stderr is not a terminal.
-fn progress(total: usize) -> ProgressBar {
-    let target = if std::io::stderr().is_terminal() {
+/// The progress bar on stderr, hidden when stderr is not a terminal or with `--no-progress`.
+fn progress(total: usize, enabled: bool) -> ProgressBar {
+    let target = if enabled && std::io::stderr().is_terminal() {
         ProgressDrawTarget::stderr()
     } else {
         ProgressDrawTarget::hidden()
@@ -130,30 +175,57 @@ fn index_entry(motor: &CatalogMotor, result: &MotorResult) -> IndexEntry {
     entry
 }
 
-/// Runs `rocketgram nomograms`.
+/// Runs `rocketgram nomograms`: computes the results file, and with `--out FILE.pdf` has the
+/// host draw it (the same `render` as `rocketgram render FILE.mcap -o FILE.pdf`).
 ///
 /// # Errors
-/// An unknown motor or manufacturer, invalid options, a results file that cannot be written.
-/// A motor whose nomogram fails is reported and the run goes on; the exit status is then
-/// non-zero.
-#[allow(clippy::too_many_lines)]
+/// An unknown motor or manufacturer, invalid options, a results file that cannot be written, a
+/// PDF in a host that does not draw (before any work). A motor whose nomogram fails is
+/// reported, left out of the PDF, and the run goes on; the exit status is then 1.
 pub fn run(
     args: &NomogramsArgs,
     catalog_dir: Option<&Path>,
     out: &mut dyn Write,
-) -> anyhow::Result<ExitCode> {
-    let is_pdf = args
-        .out
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("pdf"));
-    if is_pdf {
+    host: &mut dyn Host,
+) -> anyhow::Result<Exit> {
+    let results = args.results_file()?;
+    if args.pdf() && !host.can_draw() {
         anyhow::bail!(
-            "--out {}: this command writes the MCAP results file; for the PDF run `python3 -m \
-             rocketgram nomograms ... -o {}`",
-            args.out.display(),
+            "--out {}: {NEEDS_PYTHON}; --out FILE.mcap writes the results file alone",
             args.out.display()
         );
     }
+    let (exit, messages) = compute(args, catalog_dir, &results, out)?;
+    if !args.pdf() {
+        return Ok(exit);
+    }
+    if messages == 0 {
+        anyhow::bail!(
+            "{}: no nomogram to draw into {}: every motor failed",
+            results.display(),
+            args.out.display()
+        );
+    }
+    out.flush()?;
+    let render = RenderArgs {
+        results,
+        out: args.out.clone(),
+        motors: Vec::new(),
+        manufacturer: None,
+        pages: args.pages.clone(),
+    };
+    Ok(exit.and(draw(host, "render", &render)?))
+}
+
+/// Computes the nomograms into `results` and prints the summary: the exit status (1 when a
+/// motor failed) and the nomograms written.
+#[allow(clippy::too_many_lines)]
+fn compute(
+    args: &NomogramsArgs,
+    catalog_dir: Option<&Path>,
+    results: &Path,
+    out: &mut dyn Write,
+) -> anyhow::Result<(Exit, u32)> {
     let (site, config) = args.setup.site_and_config();
     site.validate()?;
     let options = NomogramOptions {
@@ -179,8 +251,8 @@ pub fn run(
         threads: args.threads.map(usize::from),
     };
 
-    let bar = progress(total);
-    let report = write_nomograms(&motors, &setup, &args.out, &mut |i, result| {
+    let bar = progress(total, !args.pages.no_progress);
+    let report = write_nomograms(&motors, &setup, results, &mut |i, result| {
         if let Err(e) = result {
             let m = motors[i];
             bar.println(format!(
@@ -203,9 +275,9 @@ pub fn run(
     let done = entries.len() - failed.len();
     let (written, elapsed, threads) = (&report.file, report.elapsed, report.threads);
     if args.json_index {
-        let index_path = PathBuf::from(format!("{}.json", args.out.display()));
+        let index_path = PathBuf::from(format!("{}.json", results.display()));
         let index = Index {
-            results_file: &args.out,
+            results_file: results,
             schema_version: rocketgram_io::results::SCHEMA_VERSION,
             motors_total: total,
             motors_done: done,
@@ -247,9 +319,10 @@ pub fn run(
             e.manufacturer, e.designation
         )?;
     }
-    Ok(if failed.is_empty() {
-        ExitCode::SUCCESS
+    let exit = if failed.is_empty() {
+        Exit::Success
     } else {
-        ExitCode::FAILURE
-    })
+        Exit::Failure
+    };
+    Ok((exit, written.messages))
 }

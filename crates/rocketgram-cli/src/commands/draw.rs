@@ -1,0 +1,66 @@
+//! The commands that draw pages (`render`, and `nomograms -o FILE.pdf` after its run): their
+//! options, declared here like every other command's, and the hand-over to the host that
+//! draws them ([`Host::draw`]: the Python package; the plain binary refuses with
+//! [`NEEDS_PYTHON`](crate::host::NEEDS_PYTHON)).
+//!
+//! A drawing command's arguments reach Python as a JSON object of the clap argument ids
+//! (`#[derive(Serialize)]`, flattened groups included), so a new one is its `Args` struct here,
+//! a `Command` variant dispatched with [`draw`], and a function registered in `rocketgram.cli`.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use serde::Serialize;
+
+use crate::host::{Drawing, Exit, Host};
+
+/// How pages are drawn: the options of every command that draws them.
+#[derive(Debug, Clone, Args, Serialize)]
+pub struct PageArgs {
+    /// Also write one PNG per motor page into DIR
+    #[arg(long, value_name = "DIR")]
+    pub png: Option<PathBuf>,
+    /// PNG resolution, dots per inch
+    #[arg(long, value_name = "N", default_value_t = 150,
+          value_parser = clap::value_parser!(u32).range(10..=1200))]
+    pub dpi: u32,
+    /// Processes drawing pages (default: every core)
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    pub jobs: Option<u32>,
+    /// No progress bars on stderr
+    #[arg(long)]
+    pub no_progress: bool,
+}
+
+/// Arguments of `rocketgram render`.
+#[derive(Debug, Clone, Args, Serialize)]
+pub struct RenderArgs {
+    /// Results file (MCAP) of `rocketgram nomograms`
+    #[arg(value_name = "RESULTS")]
+    pub results: PathBuf,
+    /// The PDF to write (replaced atomically)
+    #[arg(long, short = 'o', value_name = "PDF")]
+    pub out: PathBuf,
+    /// Only this motor (designation or common name; repeat for several)
+    #[arg(long = "motor", value_name = "MOTOR")]
+    pub motors: Vec<String>,
+    /// Only this manufacturer's motors (with --motor: where to look them up)
+    #[arg(long, value_name = "NAME")]
+    pub manufacturer: Option<String>,
+    /// Pages.
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub pages: PageArgs,
+}
+
+/// Hands a drawing command to the host.
+///
+/// # Errors
+/// The host cannot draw, or its drawing fails.
+pub fn draw(
+    host: &mut dyn Host,
+    command: &'static str,
+    args: &impl Serialize,
+) -> anyhow::Result<Exit> {
+    host.draw(&Drawing::new(command, args)?)
+}

@@ -1,0 +1,114 @@
+//! What runs the command line: the plain `rocketgram` binary ([`Binary`]) or the Python
+//! package's `rocketgram` command, whose host (in the bindings) draws the commands that need
+//! matplotlib. The command line is the same in both; only [`Host::draw`] differs.
+
+use std::process::ExitCode;
+
+use serde::Serialize;
+
+/// An exit status: 0 done, 1 failure, 2 bad usage (clap's).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Exit {
+    /// 0: done.
+    Success,
+    /// 1: a failure, reported on stderr.
+    Failure,
+    /// 2: bad usage, reported by clap.
+    Usage,
+}
+
+impl Exit {
+    /// The process exit code.
+    #[must_use]
+    pub fn code(self) -> u8 {
+        match self {
+            Self::Success => 0,
+            Self::Failure => 1,
+            Self::Usage => 2,
+        }
+    }
+
+    /// [`Exit::Success`] for 0, [`Exit::Usage`] for 2, [`Exit::Failure`] otherwise.
+    #[must_use]
+    pub fn from_code(code: i64) -> Self {
+        match code {
+            0 => Self::Success,
+            2 => Self::Usage,
+            _ => Self::Failure,
+        }
+    }
+
+    /// The worse of two statuses (a failure anywhere fails the command).
+    #[must_use]
+    pub fn and(self, other: Self) -> Self {
+        if self == Self::Success { other } else { self }
+    }
+}
+
+impl From<Exit> for ExitCode {
+    fn from(e: Exit) -> Self {
+        Self::from(e.code())
+    }
+}
+
+/// A command drawn by the Python package: its name (the clap subcommand) and its parsed
+/// arguments as a JSON object keyed by the clap argument ids.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Drawing {
+    /// The subcommand, e.g. `render`.
+    pub command: &'static str,
+    /// The arguments.
+    pub args: serde_json::Value,
+}
+
+impl Drawing {
+    /// The drawing `command` with the arguments `args` (a struct serialising to an object).
+    ///
+    /// # Errors
+    /// If `args` cannot be serialised (a path that is not UTF-8).
+    pub fn new(command: &'static str, args: &impl Serialize) -> anyhow::Result<Self> {
+        Ok(Self {
+            command,
+            args: serde_json::to_value(args)?,
+        })
+    }
+}
+
+/// What the command line runs in.
+pub trait Host {
+    /// Whether this host draws ([`Host::draw`] works); checked before any work.
+    fn can_draw(&self) -> bool;
+
+    /// Runs a drawing command and returns its exit status. Flush output before calling: the
+    /// host writes to the same stdout.
+    ///
+    /// # Errors
+    /// The host cannot draw ([`Binary`]), or the drawing failed in a way it does not report
+    /// itself.
+    fn draw(&mut self, drawing: &Drawing) -> anyhow::Result<Exit>;
+}
+
+/// Why the plain binary does not draw, and what to do.
+pub const NEEDS_PYTHON: &str = "drawing pages needs matplotlib, so it runs in the Python package: \
+     `pip install 'rocketgram[plot]'` installs the same `rocketgram` command with drawing \
+     (also `python3 -m rocketgram`)";
+
+/// The plain binary: every command except the drawing ones.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Binary;
+
+impl Host for Binary {
+    fn can_draw(&self) -> bool {
+        false
+    }
+
+    fn draw(&mut self, drawing: &Drawing) -> anyhow::Result<Exit> {
+        anyhow::bail!("`rocketgram {}`: {NEEDS_PYTHON}", drawing.command)
+    }
+}
+
+/// An error the host reports itself (a Python exception it raises once the command line
+/// returns): [`crate::main_with`] prints nothing for it.
+#[derive(Debug, thiserror::Error)]
+#[error("the command was stopped by an exception of the host")]
+pub struct HostError;
