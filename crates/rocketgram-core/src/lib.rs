@@ -19,7 +19,12 @@
 //! - [`gravity`]: constant or inverse-square gravity ([`Gravity`]);
 //! - [`closed_form`]: the Fehskens–Malewicki closed form (`fm` model);
 //! - [`flight`]: one rocket on one motor — the prepared [`FlightModel`] with its hot
-//!   [`FlightModel::apex`] and the full [`FlightModel::simulate`].
+//!   [`FlightModel::apex`] and the full [`FlightModel::simulate`];
+//! - [`rocket`]: the flyer's rocket ([`RocketDescription`]: dry mass, body, `Cd` or a `Cd(Mach)`
+//!   table, mount, rail, stated uncertainties) and the launch conditions;
+//! - [`delay_options`]: the delays a flyer can use: sold, and AeroTech's drilled ones;
+//! - [`guide`]: one rocket on every motor that fits it, with statuses, the spread between data
+//!   files, exact uncertainty ranges and Monte Carlo bands.
 #![warn(missing_docs)]
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
@@ -27,16 +32,20 @@ pub mod atmosphere;
 pub mod axis;
 pub mod closed_form;
 pub mod contour;
+pub mod delay_options;
 pub mod error;
 pub mod flight;
 pub mod gravity;
+pub mod guide;
 pub mod levels;
 pub mod motor;
 pub mod names;
 pub mod nomogram;
+pub mod rocket;
 pub mod spline;
 
 pub use atmosphere::{AtmosphereState, StandardAtmosphere};
+pub use delay_options::{DelayKind, DelayOptions, DelayOrigin, MotorType};
 pub use error::{Error, Result};
 pub use flight::{
     Apex, Drag, DragShape, Flight, FlightConfig, FlightModel, FlightStatus, FlightWarning,
@@ -45,3 +54,4 @@ pub use flight::{
 pub use gravity::{Gravity, GravityModel, STANDARD_GRAVITY};
 pub use motor::{Delays, ImpulseClass, MassCurve, Motor, ThrustCurve};
 pub use names::Named;
+pub use rocket::{CdTable, LaunchConditions, RocketDescription, RocketDrag, TableCleanup};
