@@ -12,10 +12,11 @@
 //! ([`delay_options`]).
 //!
 //! **Checked against the catalogue** (test `delay_rule_against_the_catalogue` in
-//! `tests/it/guide.rs`): every AeroTech list that a data file's own delay list shows to be an
-//! expanded one is that list drilled by this rule, except lists last updated before the rule
-//! (2019), which are drilled the same way down to 6 s. Lists entered after 2021 without
-//! expansion (F24W `4,7`) stay as listed.
+//! `tests/it/guide.rs`): of the AeroTech lists that a data file's own delay list shows to be
+//! expanded, 51 are their sold list drilled by this rule, 10 (last updated 2019, before the
+//! rule) the same drilling down to 6 s, and one (F115SN-12A, single-use, entered 2025) is
+//! drilled down to 4 s. Lists entered after 2021 without expansion (F24W `4,7`) stay as
+//! listed: the guide uses the catalogue's list, it does not second-guess it.
 //!
 //! **Sold versus drilled.** The metadata does not say which delays are sold: the base list can
 //! be recovered only from another source. A data file's delay list `F` is taken as the sold

@@ -111,6 +111,19 @@ pub enum Error {
         /// Motors in the run.
         total: usize,
     },
+    /// A rocket description (`rocket.toml`) or a drag table (CSV) is malformed: names the
+    /// file, the line (1-based, where there is one) and the key or column.
+    #[error("{}{}: {reason}", path.display(), line.map_or_else(String::new, |l| format!(":{l}")))]
+    Input {
+        /// The file.
+        path: PathBuf,
+        /// The line, 1-based (`None` for the file as a whole, e.g. a missing key).
+        line: Option<usize>,
+        /// The key or column, as the file spells it.
+        field: Option<String>,
+        /// What is wrong, naming the key or column and what is allowed.
+        reason: String,
+    },
     /// The core rejected a value.
     #[error(transparent)]
     Core(#[from] rocketgram_core::Error),

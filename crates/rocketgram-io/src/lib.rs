@@ -12,7 +12,12 @@
 //! - [`catalog`]: a catalogue directory tree loaded and indexed;
 //! - [`fetch`]: the download from the ThrustCurve.org API;
 //! - [`atomic`]: writing files atomically (temporary file, then rename);
-//! - [`results`]: the nomogram results file (MCAP, JSON messages with a JSON Schema).
+//! - [`results`]: the nomogram results file (MCAP, JSON messages with a JSON Schema);
+//! - [`rocket_file`]: `rocket.toml`, a rocket description for the motor guide;
+//! - [`drag_table`]: `Cd(Mach)` tables from CSV (two columns, RASAero II, OpenRocket);
+//! - [`guide`]: the catalogue motors that fit a rocket, as the core's guide motors;
+//! - [`guide_report`]: the guide's table, CSV and JSON;
+//! - [`units`]: unit-aware parsing of typed values, and the units of shown values.
 #![warn(missing_docs)]
 
 pub mod atomic;
@@ -21,13 +26,17 @@ pub mod catalog;
 pub mod checks;
 mod curve;
 pub mod delays;
+pub mod drag_table;
 pub mod eng;
 pub mod error;
 pub mod fetch;
+pub mod guide;
+pub mod guide_report;
 pub mod metadata;
 pub mod motor_file;
 mod number;
 pub mod results;
+pub mod rocket_file;
 pub mod rse;
 pub mod units;
 

@@ -344,6 +344,13 @@ impl PyRocketgramError {
                     ));
                     (Class::InvalidValue, Args::Message(message))
                 }
+                IoE::Input {
+                    path, line, field, ..
+                } => {
+                    attrs.push(("parameter", field.into_pyobject(py)?.into_any().unbind()));
+                    attrs.extend(catalog_attrs(py, path, *line)?);
+                    (Class::InvalidValue, Args::Message(message))
+                }
                 IoE::Core(core) => {
                     let (class, parameter) = core_parts(core);
                     if let Some(p) = parameter {

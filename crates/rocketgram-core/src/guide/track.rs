@@ -7,7 +7,7 @@
 //! that of `(v, a)`: the rail exit is found on the height cubic (bisection, monotone in the
 //! climb) and its velocity read from the velocity cubic, an `O(dt^4)` interpolation (test
 //! `rail_exit_matches_the_closed_form` in `tests/it/guide.rs`: constant thrust and mass with
-//! drag, against `v = (b/a) tanh(acosh(exp(a^2 L)))`).
+//! drag, against `v = (b/a) tanh(acosh(exp(a^2 L)))`, within 1e-6 relative).
 
 use crate::flight::Sample;
 
