@@ -9,6 +9,7 @@ mod cli_flight;
 mod fetch;
 mod flight;
 mod fuzz;
+mod guide;
 mod nomogram;
 mod parsers;
 mod reference;

@@ -33,6 +33,8 @@ pub enum Command {
     Flight(commands::flight::FlightArgs),
     /// Nomograms of many motors, in parallel, into one results file (MCAP)
     Nomograms(commands::nomograms::NomogramsArgs),
+    /// One rocket on every catalogue motor that fits it: apogee, delays, status, uncertainty
+    Guide(Box<commands::guide::GuideArgs>),
 }
 
 /// Runs a parsed command line, writing its output to `out`.
@@ -44,5 +46,6 @@ pub fn run(cli: Cli, out: &mut dyn Write) -> anyhow::Result<ExitCode> {
         Command::Catalog(args) => commands::catalog::run(args, cli.catalog.as_deref(), out),
         Command::Flight(args) => commands::flight::run(&args, cli.catalog.as_deref(), out),
         Command::Nomograms(args) => commands::nomograms::run(&args, cli.catalog.as_deref(), out),
+        Command::Guide(args) => commands::guide::run(&args, cli.catalog.as_deref(), out),
     }
 }

@@ -3,5 +3,6 @@
 pub mod catalog;
 pub mod fetch;
 pub mod flight;
+pub mod guide;
 pub mod nomograms;
 pub mod setup;
