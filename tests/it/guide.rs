@@ -728,3 +728,53 @@ fn guide_command_table_json_csv_and_units() {
             .contains("no body diameter: give `diameter`")
     );
 }
+
+#[test]
+fn flight_command_states_the_range_and_flies_a_table() {
+    let json: serde_json::Value = serde_json::from_str(
+        &cli(&[
+            "flight",
+            "--motor",
+            "J350W",
+            "--mass",
+            "2kg",
+            "--diameter",
+            "54mm",
+            "--cd-table",
+            fixture("drag_rasaero.csv").to_str().unwrap(),
+            "--cd-uncertainty",
+            "10%",
+            "--mass-uncertainty",
+            "100g",
+            "--json",
+        ])
+        .unwrap(),
+    )
+    .unwrap();
+    // The same range from the engine with the table's shape and low-Mach Cd.
+    let t = read_drag_table(&fixture("drag_rasaero.csv"), None).unwrap();
+    let m = catalog().find("J350W").unwrap().to_motor();
+    let config = FlightConfig {
+        drag_shape: Some(t.power_off.shape()),
+        ..FlightConfig::default()
+    };
+    let model = FlightModel::new(&m, &LaunchSite::default(), &config).unwrap();
+    let k = rocketgram_core::drag_parameter_kg_m(
+        model.site_density_kg_m3(),
+        0.054,
+        t.power_off.cd_low_mach(),
+    );
+    assert!((json["k_site_kg_m"].as_f64().unwrap() / k - 1.0).abs() < 1e-12);
+    let k = json["k_site_kg_m"].as_f64().unwrap();
+    let r = guide::apex_range(&model, (1.9, 2.1), (0.9 * k, 1.1 * k))
+        .unwrap()
+        .unwrap();
+    let got = &json["range"];
+    assert_eq!(got["apogee_m"]["low"].as_f64().unwrap(), r.apogee_m.low);
+    assert_eq!(got["apogee_m"]["high"].as_f64().unwrap(), r.apogee_m.high);
+    assert_eq!(
+        got["apex_time_s"]["method"],
+        r.apex_time_s.method.to_string()
+    );
+    assert!(got["apogee_m"]["low"].as_f64().unwrap() < json["apex"]["h_s"].as_f64().unwrap());
+}

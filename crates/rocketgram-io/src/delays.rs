@@ -8,6 +8,9 @@
 //! - the field is split at `-` and `,`; empty pieces from dangling or doubled separators
 //!   (`3-`, `4-7-10,`, `1-3--4-6`) are ignored;
 //! - `P`, `Plugged` (any case) and `NE` (no ejection) mean plugged;
+//! - AeroTech's letter codes `S`, `M`, `L`, `X`, `XL` (any case) are 6, 10, 14 and 18 s
+//!   ([`rocketgram_core::delay_options::AEROTECH_LETTER_CODES`]; the catalogue itself spells
+//!   every delay in seconds, user files may not);
 //! - a number `>= 100` means plugged;
 //! - a single `0` means plugged, and so does a `0` after the first item of a list; a `0` first in
 //!   a list of several (`0-2-4`) is a real delay of 0 s (ejection at burnout);
@@ -57,6 +60,10 @@ pub fn parse_delays_checked(raw: &str) -> (Delays, Vec<Warning>) {
         let upper = token.to_ascii_uppercase();
         if matches!(upper.as_str(), "P" | "PLUGGED" | "NE") {
             delays.plugged = true;
+            continue;
+        }
+        if let Some(s) = rocketgram_core::delay_options::letter_code_delay_s(&upper) {
+            delays.seconds.push(s);
             continue;
         }
         match parse_number(token) {
@@ -117,17 +124,20 @@ mod tests {
         assert_eq!(d("0,3,5,7,0"), (vec![0.0, 3.0, 5.0, 7.0], true));
         assert_eq!(d("6,10,14,0"), (vec![6.0, 10.0, 14.0], true));
         assert_eq!(d("0,0"), (vec![0.0], true));
+        // AeroTech's letter codes (the catalogue does not use them; user files may).
+        assert_eq!(d("S-M-L"), (vec![6.0, 10.0, 14.0], false));
+        assert_eq!(d("m,xl,P"), (vec![10.0, 18.0], true));
         assert_eq!(d(""), (vec![], false));
     }
 
     #[test]
     fn unknown_pieces_warn() {
-        let (delays, warnings) = parse_delays_checked("4-X-8");
+        let (delays, warnings) = parse_delays_checked("4-Q-8");
         assert_eq!(delays.seconds, vec![4.0, 8.0]);
         assert!(!delays.plugged);
         assert_eq!(warnings.len(), 1);
         assert!(
-            warnings[0].message.contains("`X`"),
+            warnings[0].message.contains("`Q`"),
             "{}",
             warnings[0].message
         );

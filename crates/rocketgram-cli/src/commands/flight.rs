@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
+use rocketgram_core::guide::ApexRange;
 use rocketgram_core::{
     Drag, Flight, FlightModel, FlightStatus, FlightWarning, LaunchSite, Model, Motor, Rocket,
 };
@@ -18,6 +19,7 @@ use crate::units;
 #[derive(Debug, Args)]
 #[command(group(clap::ArgGroup::new("motor_source").required(true).args(["motor", "motor_file"])))]
 #[command(group(clap::ArgGroup::new("drag").required(true).args(["k", "diameter"])))]
+#[command(group(clap::ArgGroup::new("coefficient").args(["cd", "cd_table"])))]
 pub struct FlightArgs {
     /// Motor from the catalogue: designation (`J350W`), common name or start of a designation
     #[arg(long, value_name = "MOTOR")]
@@ -31,12 +33,22 @@ pub struct FlightArgs {
     /// Liftoff mass, motor loaded: `4.5kg`, `4500g`, `9.9lb`, `160oz` (bare number: kg)
     #[arg(long, value_name = "MASS", value_parser = units::mass_kg)]
     pub mass: f64,
-    /// Body diameter: `120mm`, `4.75in` (bare number: mm); needs --cd
-    #[arg(long, value_name = "LENGTH", value_parser = units::diameter_m, requires = "cd")]
+    /// Body diameter: `120mm`, `4.75in` (bare number: mm); needs --cd or --cd-table
+    #[arg(long, value_name = "LENGTH", value_parser = units::diameter_m, requires = "coefficient")]
     pub diameter: Option<f64>,
     /// Drag coefficient c_w (Cd) of the body
     #[arg(long, value_name = "CD", value_parser = units::number, requires = "diameter")]
     pub cd: Option<f64>,
+    /// Cd(Mach) table instead of --cd: a Mach/Cd CSV, a RASAero II or OpenRocket export (K uses
+    /// its low-Mach Cd)
+    #[arg(long, value_name = "FILE", requires = "diameter")]
+    pub cd_table: Option<PathBuf>,
+    /// Uncertainty of Cd (or of K): `10%` or an absolute `0.05`; adds the apogee and time range
+    #[arg(long, value_name = "AMOUNT", value_parser = fraction)]
+    pub cd_uncertainty: Option<units::Amount>,
+    /// Uncertainty of the mass: `50g`, `2oz` or `2%`; adds the apogee and time range
+    #[arg(long, value_name = "AMOUNT", value_parser = mass_amount)]
+    pub mass_uncertainty: Option<units::Amount>,
     /// Drag parameter K = rho A c_w at the launch site, kg/m (instead of --diameter and --cd)
     #[arg(long, value_name = "K", value_parser = units::number)]
     pub k: Option<f64>,
@@ -49,6 +61,14 @@ pub struct FlightArgs {
     /// Print JSON instead of text
     #[arg(long)]
     pub json: bool,
+}
+
+fn fraction(s: &str) -> Result<units::Amount, String> {
+    units::amount(s, units::number)
+}
+
+fn mass_amount(s: &str) -> Result<units::Amount, String> {
+    units::amount(s, units::mass_kg)
 }
 
 /// The motor from `--motor-file` or the catalogue.
@@ -74,6 +94,8 @@ struct Report<'a> {
     site_density_kg_m3: f64,
     #[serde(flatten)]
     flight: &'a Flight,
+    /// The range over the stated uncertainty (`--cd-uncertainty`, `--mass-uncertainty`).
+    range: Option<ApexRange>,
 }
 
 #[derive(Debug, Serialize)]
@@ -108,12 +130,24 @@ pub fn run(
     out: &mut dyn Write,
 ) -> anyhow::Result<ExitCode> {
     let motor = motor_of(args, catalog_dir)?;
-    let (site, config) = args.setup.site_and_config();
+    let (site, mut config) = args.setup.site_and_config();
     let model = config.model;
-    let drag = match (args.k, args.diameter, args.cd) {
-        (Some(k), _, _) => Drag::K(k),
-        (None, Some(diameter_m), Some(cd)) => Drag::Body { diameter_m, cd },
-        _ => anyhow::bail!("give the drag as --k, or as --diameter with --cd"),
+    let table = args
+        .cd_table
+        .as_deref()
+        .map(|p| rocketgram_io::drag_table::read_drag_table(p, None))
+        .transpose()?;
+    let drag = match (args.k, args.diameter, args.cd, &table) {
+        (Some(k), _, _, _) => Drag::K(k),
+        (None, Some(diameter_m), Some(cd), _) => Drag::Body { diameter_m, cd },
+        (None, Some(diameter_m), None, Some(t)) => {
+            config.drag_shape = Some(t.power_off.shape());
+            Drag::Body {
+                diameter_m,
+                cd: t.power_off.cd_low_mach(),
+            }
+        }
+        _ => anyhow::bail!("give the drag as --k, or as --diameter with --cd or --cd-table"),
     };
     let rocket = Rocket {
         liftoff_mass_kg: args.mass,
@@ -121,6 +155,7 @@ pub fn run(
     };
     let prepared = FlightModel::new(&motor, &site, &config)?;
     let flight = prepared.simulate(&rocket, args.trajectory)?;
+    let range = uncertainty_range(args, &prepared, &rocket, &flight)?;
     if args.json {
         let report = Report {
             motor: MotorSummary {
@@ -138,13 +173,90 @@ pub fn run(
             site_altitude_m: site.altitude_m,
             site_density_kg_m3: prepared.site_density_kg_m3(),
             flight: &flight,
+            range,
         };
         serde_json::to_writer_pretty(&mut *out, &report)?;
         writeln!(out)?;
     } else {
         print_text(out, &motor, &args.drag_text(), &prepared, &site, &flight)?;
+        if let Some(r) = &range {
+            print_range(out, r)?;
+        }
+        if let Some(t) = &table {
+            writeln!(out, "drag table {} ({}):", t.path.display(), t.format)?;
+            for note in t.describe() {
+                writeln!(out, "  {note}")?;
+            }
+            if flight.apex.max_mach > t.power_off.end_mach() {
+                writeln!(
+                    out,
+                    "warning: the flight reaches Mach {:.2}, beyond the table's last Mach {}: its last Cd was held",
+                    flight.apex.max_mach,
+                    t.power_off.end_mach()
+                )?;
+            }
+        }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The range over `--cd-uncertainty` and `--mass-uncertainty`, if either is given.
+fn uncertainty_range(
+    args: &FlightArgs,
+    model: &FlightModel,
+    rocket: &Rocket,
+    flight: &Flight,
+) -> anyhow::Result<Option<ApexRange>> {
+    if args.cd_uncertainty.is_none() && args.mass_uncertainty.is_none() {
+        return Ok(None);
+    }
+    if flight.apex.status != FlightStatus::Apex {
+        anyhow::bail!("no uncertainty range: the rocket reaches no apex");
+    }
+    let m = rocket.liftoff_mass_kg;
+    let dm = args.mass_uncertainty.map_or(0.0, |a| a.of(m));
+    let k = flight.k_site_kg_m;
+    // An uncertainty of Cd scales K: absolute values are relative to Cd (or to K itself).
+    let dk = match (args.cd_uncertainty, rocket.drag) {
+        (None, _) => 0.0,
+        (Some(units::Amount::Fraction(f)), _) => f * k,
+        (Some(units::Amount::Absolute(d)), Drag::Body { cd, .. }) => k * d / cd,
+        (Some(units::Amount::Absolute(d)), Drag::K(_)) => d,
+    };
+    if !(dm >= 0.0 && dm < m && dk >= 0.0 && dk < k) {
+        anyhow::bail!(
+            "the uncertainty must be >= 0 and smaller than the value: mass ±{dm} kg of {m} kg, \
+             K ±{dk} kg/m of {k} kg/m"
+        );
+    }
+    Ok(rocketgram_core::guide::apex_range(
+        model,
+        (m - dm, m + dm),
+        (k - dk, k + dk),
+    )?)
+}
+
+fn print_range(out: &mut dyn Write, r: &ApexRange) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "  range         over mass {:.3}..{:.3} kg and K {:.5}..{:.5} kg/m ({} flights):",
+        r.liftoff_mass_kg.0, r.liftoff_mass_kg.1, r.k_kg_m.0, r.k_kg_m.1, r.flights
+    )?;
+    for (name, iv, unit) in [
+        ("apogee", r.apogee_m, "m"),
+        ("apex time", r.apex_time_s, "s"),
+        ("ideal delay", r.coast_time_s, "s"),
+    ] {
+        writeln!(
+            out,
+            "    {name:<12} {:.2} to {:.2} {unit} ({}: {})",
+            iv.low,
+            iv.high,
+            iv.method,
+            rocketgram_core::Named::description(iv.method)
+        )?;
+    }
+    Ok(())
 }
 
 impl FlightArgs {
@@ -152,6 +264,7 @@ impl FlightArgs {
         match (self.k, self.diameter, self.cd) {
             (Some(_), _, _) => "K given".to_owned(),
             (None, Some(d), Some(cd)) => format!("{:.1} mm body, Cd {cd}", d * 1e3),
+            (None, Some(d), None) => format!("{:.1} mm body, Cd table", d * 1e3),
             _ => String::new(),
         }
     }
