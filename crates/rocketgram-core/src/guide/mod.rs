@@ -870,7 +870,8 @@ impl Setup<'_> {
 }
 
 /// The range over the box `mass x k` of one motor ([`range`]); `None` where a rocket of the box
-/// reaches no apex.
+/// reaches no apex. Grid rows are flown in lockstep lanes ([`FlightModel::apex_lanes`], the
+/// same numbers as single flights).
 ///
 /// # Errors
 /// The engine's errors.
@@ -879,18 +880,45 @@ pub fn apex_range(
     mass: (f64, f64),
     k: (f64, f64),
 ) -> Result<Option<ApexRange>> {
-    let mut eval = |m: f64, k: f64| -> Result<range::Triple> {
-        let a = model.apex(m, k)?;
-        Ok((a.status == FlightStatus::Apex).then_some([a.h_s, a.t_s, a.t_s - a.t_b]))
-    };
-    Ok(
-        range::range_of(&mut eval, mass, k)?.map(|([apogee, apex, coast], flights)| ApexRange {
-            liftoff_mass_kg: mass,
-            k_kg_m: k,
-            apogee_m: apogee,
-            apex_time_s: apex,
-            coast_time_s: coast,
-            flights,
-        }),
-    )
+    struct Engine<'a>(&'a FlightModel, f64);
+
+    fn values(apex: crate::flight::Apex, burn: &mut f64) -> range::Values {
+        *burn = apex.t_b;
+        (apex.status == FlightStatus::Apex).then_some([apex.h_s, apex.t_s])
+    }
+
+    impl range::Flyer for Engine<'_> {
+        fn at(&mut self, m: f64, k: f64) -> Result<range::Values> {
+            Ok(values(self.0.apex(m, k)?, &mut self.1))
+        }
+
+        fn row(
+            &mut self,
+            m: f64,
+            ks: &[f64; range::CHECK_POINTS],
+        ) -> Result<[range::Values; range::CHECK_POINTS]> {
+            let lanes = self.0.apex_lanes(m, *ks);
+            let mut out = [None; range::CHECK_POINTS];
+            for (o, lane) in out.iter_mut().zip(lanes) {
+                *o = values(lane?, &mut self.1);
+            }
+            Ok(out)
+        }
+    }
+
+    let mut engine = Engine(model, 0.0);
+    let found = range::range_of(&mut engine, mass, k)?;
+    let t_b = engine.1;
+    Ok(found.map(|([apogee, apex], flights)| ApexRange {
+        liftoff_mass_kg: mass,
+        k_kg_m: k,
+        apogee_m: apogee,
+        apex_time_s: apex,
+        coast_time_s: Interval {
+            low: apex.low - t_b,
+            high: apex.high - t_b,
+            method: apex.method,
+        },
+        flights,
+    }))
 }

@@ -8,9 +8,12 @@
 //! `K`, but not always with mass: a light, draggy rocket climbs higher with a little more mass
 //! (its best mass lies inside the box). Where only one variable is monotone, the extremes lie
 //! on that variable's two edges, and a golden-section search along each edge, from the grid's
-//! bracket, finds an interior extreme to within `2e-9` of the edge's length
-//! ([`RangeMethod::EdgeSearch`]). Where neither is monotone, the range is the extremes of a
+//! bracket, finds an interior extreme (its position to `5e-7` of two grid steps, its value,
+//! quadratic there, to about `1e-12`; [`RangeMethod::EdgeSearch`]). Where neither is monotone, the range is the extremes of a
 //! [`SAMPLED_POINTS`] x [`SAMPLED_POINTS`] grid ([`RangeMethod::Sampled`]: not exact, said so).
+//!
+//! The coast time `t_S - t_B` (the ideal delay) is the apex time less the burn time, the same
+//! for every flight of a motor, so its range is the apex time's ([`super::apex_range`]).
 //!
 //! Tests in `tests/it/guide.rs`: the corner range contains a 21 x 21 sampling of real motors'
 //! boxes and is attained; a light rocket falls back to the edge search and contains its dense
@@ -25,8 +28,9 @@ pub const CHECK_POINTS: usize = 5;
 /// Points per axis of the sampled fallback.
 pub const SAMPLED_POINTS: usize = 17;
 /// Golden-section iterations of the edge search: the bracket (two grid steps) shrinks by
-/// `0.618^48 < 1e-10`.
-const SEARCH_ITERATIONS: usize = 48;
+/// `0.618^30 = 5e-7`; near a smooth extreme the value's error is quadratic in that, below
+/// `1e-12` relative.
+const SEARCH_ITERATIONS: usize = 30;
 
 /// How a range was found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -43,7 +47,7 @@ pub enum RangeMethod {
 
 crate::named_enum!(RangeMethod, "range method", [
     Corners => "corners": "monotone in mass and K (checked on a grid): the corner flights, exact",
-    EdgeSearch => "edge_search": "monotone in one variable: a search along its edges, exact to 1e-9",
+    EdgeSearch => "edge_search": "monotone in one variable: a search along its edges, exact to 1e-12",
     Sampled => "sampled": "monotone in neither: the extremes of a 17 x 17 grid, not exact",
 ]);
 
@@ -75,8 +79,22 @@ pub struct ApexRange {
     pub flights: usize,
 }
 
-/// Apogee, apex time and coast time of one flight, or `None` where it does not reach an apex.
-pub(crate) type Triple = Option<[f64; 3]>;
+/// The quantities of one flight (apogee and apex time), or `None` where it reaches no apex.
+pub(crate) type Values = Option<[f64; 2]>;
+
+/// What the range search flies.
+pub(crate) trait Flyer {
+    /// One flight.
+    fn at(&mut self, m: f64, k: f64) -> Result<Values>;
+    /// A row of [`CHECK_POINTS`] flights of one mass.
+    fn row(&mut self, m: f64, ks: &[f64; CHECK_POINTS]) -> Result<[Values; CHECK_POINTS]> {
+        let mut out = [None; CHECK_POINTS];
+        for (o, &k) in out.iter_mut().zip(ks) {
+            *o = self.at(m, k)?;
+        }
+        Ok(out)
+    }
+}
 
 fn axis(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     if hi <= lo || n < 2 {
@@ -121,7 +139,7 @@ fn direction(seq: impl Iterator<Item = f64>) -> Option<i8> {
 }
 
 /// Whether every row (fixed second index) moves the same way along the first index.
-fn monotone_along(values: &[Vec<[f64; 3]>], q: usize, along_first: bool) -> bool {
+fn monotone_along(values: &[Vec<[f64; 2]>], q: usize, along_first: bool) -> bool {
     let (n1, n2) = (values.len(), values[0].len());
     let mut overall = 0i8;
     let lines = if along_first { n2 } else { n1 };
@@ -175,36 +193,36 @@ fn golden_max(
     Ok(Some(fc.max(fd)))
 }
 
-/// The ranges of the three quantities of `eval(m, k)` over `[m_lo, m_hi] x [k_lo, k_hi]`, with
-/// the number of evaluations; `None` when a flight of the box reaches no apex.
+/// The ranges of the two quantities of `f` over `[m_lo, m_hi] x [k_lo, k_hi]`, with the
+/// number of flights; `None` when a flight of the box reaches no apex.
 ///
 /// # Errors
-/// The first error of `eval`.
+/// The first error of `f`.
 pub(crate) fn range_of(
-    eval: &mut dyn FnMut(f64, f64) -> Result<Triple>,
+    f: &mut dyn Flyer,
     mass: (f64, f64),
     k: (f64, f64),
-) -> Result<Option<([Interval; 3], usize)>> {
+) -> Result<Option<([Interval; 2], usize)>> {
     let ms = axis(mass.0, mass.1, CHECK_POINTS);
     let ks = axis(k.0, k.1, CHECK_POINTS);
     let mut flights = 0usize;
-    let mut grid: Vec<Vec<[f64; 3]>> = Vec::with_capacity(ms.len());
+    let mut grid: Vec<Vec<[f64; 2]>> = Vec::with_capacity(ms.len());
     for &m in &ms {
-        let mut row = Vec::with_capacity(ks.len());
-        for &kk in &ks {
-            flights += 1;
-            let Some(v) = eval(m, kk)? else {
-                return Ok(None);
-            };
-            row.push(v);
-        }
+        let row: Vec<Values> = match <&[f64; CHECK_POINTS]>::try_from(ks.as_slice()) {
+            Ok(full) => f.row(m, full)?.to_vec(),
+            Err(_) => ks.iter().map(|&kk| f.at(m, kk)).collect::<Result<_>>()?,
+        };
+        flights += row.len();
+        let Some(row) = row.into_iter().collect::<Option<Vec<[f64; 2]>>>() else {
+            return Ok(None);
+        };
         grid.push(row);
     }
     let mut out = [Interval {
         low: 0.0,
         high: 0.0,
         method: RangeMethod::Corners,
-    }; 3];
+    }; 2];
     for (q, slot) in out.iter_mut().enumerate() {
         let in_m = monotone_along(&grid, q, true);
         let in_k = monotone_along(&grid, q, false);
@@ -221,9 +239,9 @@ pub(crate) fn range_of(
                 method: RangeMethod::Corners,
             })
         } else if in_m || in_k {
-            edge_search(eval, &grid, &ms, &ks, q, in_k, &mut flights)?
+            edge_search(f, &grid, &ms, &ks, q, in_k, &mut flights)?
         } else {
-            sampled(eval, mass, k, q, &mut flights)?
+            sampled(f, mass, k, q, &mut flights)?
         };
         match found {
             Some(iv) => *slot = iv,
@@ -236,8 +254,8 @@ pub(crate) fn range_of(
 /// Extremes along the two edges of the monotone variable (`monotone_in_k`: the edges `k =
 /// k_lo` and `k = k_hi`, searched along mass; else the mass edges, searched along `k`).
 fn edge_search(
-    eval: &mut dyn FnMut(f64, f64) -> Result<Triple>,
-    grid: &[Vec<[f64; 3]>],
+    eval: &mut dyn Flyer,
+    grid: &[Vec<[f64; 2]>],
     ms: &[f64],
     ks: &[f64],
     q: usize,
@@ -279,7 +297,7 @@ fn edge_search(
                 } else {
                     (fixed, t)
                 };
-                Ok(eval(m, k)?.map(|v| sign * v[q]))
+                Ok(eval.at(m, k)?.map(|v| sign * v[q]))
             };
             let Some(found) = golden_max(&mut f, along[best - 1], along[best + 1])? else {
                 return Ok(None);
@@ -297,7 +315,7 @@ fn edge_search(
 }
 
 fn sampled(
-    eval: &mut dyn FnMut(f64, f64) -> Result<Triple>,
+    eval: &mut dyn Flyer,
     mass: (f64, f64),
     k: (f64, f64),
     q: usize,
@@ -307,7 +325,7 @@ fn sampled(
     for &m in &axis(mass.0, mass.1, SAMPLED_POINTS) {
         for &kk in &axis(k.0, k.1, SAMPLED_POINTS) {
             *flights += 1;
-            let Some(v) = eval(m, kk)? else {
+            let Some(v) = eval.at(m, kk)? else {
                 return Ok(None);
             };
             low = low.min(v[q]);
@@ -325,12 +343,18 @@ fn sampled(
 mod tests {
     use super::*;
 
+    struct Fun<F: Fn(f64, f64) -> Values>(F, usize);
+
+    impl<F: Fn(f64, f64) -> Values> Flyer for Fun<F> {
+        fn at(&mut self, m: f64, k: f64) -> Result<Values> {
+            self.1 += 1;
+            Ok((self.0)(m, k))
+        }
+    }
+
     fn run(f: impl Fn(f64, f64) -> f64, mass: (f64, f64), k: (f64, f64)) -> Interval {
-        let mut eval = |m: f64, k: f64| -> Result<Triple> {
-            let v = f(m, k);
-            Ok(Some([v, v, v]))
-        };
-        range_of(&mut eval, mass, k).unwrap().unwrap().0[0]
+        let mut fun = Fun(|m, k| Some([f(m, k), f(m, k)]), 0);
+        range_of(&mut fun, mass, k).unwrap().unwrap().0[0]
     }
 
     #[test]
@@ -367,16 +391,10 @@ mod tests {
 
     #[test]
     fn a_box_without_width_is_one_flight() {
-        let mut n = 0;
-        let mut eval = |_: f64, _: f64| -> Result<Triple> {
-            n += 1;
-            Ok(Some([1.0, 2.0, 3.0]))
-        };
-        let (iv, flights) = range_of(&mut eval, (1.0, 1.0), (0.5, 0.5))
-            .unwrap()
-            .unwrap();
-        assert_eq!((flights, iv[1].low, iv[1].high), (1, 2.0, 2.0));
-        let mut none = |_: f64, _: f64| -> Result<Triple> { Ok(None) };
+        let mut one = Fun(|_, _| Some([1.0, 2.0]), 0);
+        let (iv, flights) = range_of(&mut one, (1.0, 1.0), (0.5, 0.5)).unwrap().unwrap();
+        assert_eq!((flights, one.1, iv[1].low, iv[1].high), (1, 1, 2.0, 2.0));
+        let mut none = Fun(|_, _| None, 0);
         assert!(
             range_of(&mut none, (1.0, 2.0), (0.5, 0.6))
                 .unwrap()
