@@ -4,7 +4,6 @@
 //! [`UnitSystem`] (`--units imperial`: ft, lb, oz, in, ft/s; accelerations in g either way).
 //! JSON is always SI, the core's field names with their unit suffixes.
 
-use std::fmt::Write as _;
 use std::io::Write;
 
 use rocketgram_core::guide::{Concern, GuideEntry, GuideReport, RangeMethod};
@@ -464,20 +463,47 @@ fn csv_field(s: &str) -> String {
     }
 }
 
-fn opt(v: Option<f64>) -> String {
-    v.map_or_else(String::new, |x| format!("{x}"))
+/// One cell of the guide's flat table (CSV, Python records).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cell {
+    /// A number.
+    Number(f64),
+    /// Text.
+    Text(String),
+    /// A flag.
+    Flag(bool),
+    /// Nothing (not applicable).
+    Empty,
 }
 
-/// Writes one CSV row per motor, with a header naming every column and its unit.
-///
-/// # Errors
-/// Writing to `out`.
-pub fn write_csv(r: &GuideReport, u: UnitSystem, out: &mut dyn Write) -> std::io::Result<()> {
+impl Cell {
+    fn csv(&self) -> String {
+        match self {
+            Self::Number(v) => format!("{v}"),
+            Self::Text(t) => csv_field(t),
+            Self::Flag(b) => b.to_string(),
+            Self::Empty => String::new(),
+        }
+    }
+}
+
+fn num(v: Option<f64>) -> Cell {
+    v.map_or(Cell::Empty, Cell::Number)
+}
+
+fn text(s: impl Into<String>) -> Cell {
+    Cell::Text(s.into())
+}
+
+/// The flat table of the guide: column names with their units, then one row per motor.
+/// Heights, masses, diameters and speeds in `u`; times in s, accelerations in g, `K` in kg/m.
+#[must_use]
+pub fn records(r: &GuideReport, u: UnitSystem) -> (Vec<String>, Vec<Vec<Cell>>) {
     let hu = u.symbol(Quantity::Height).replace('/', "_");
     let mu = u.symbol(Quantity::Mass);
     let du = u.symbol(Quantity::Diameter);
     let vu = u.symbol(Quantity::Speed).replace('/', "_");
-    let head = [
+    let head = vec![
         "manufacturer".to_owned(),
         "designation".to_owned(),
         "common_name".to_owned(),
@@ -527,102 +553,103 @@ pub fn write_csv(r: &GuideReport, u: UnitSystem, out: &mut dyn Write) -> std::io
         "mc_ejection_after_apex_p95_s".to_owned(),
         "notes".to_owned(),
     ];
-    writeln!(out, "{}", head.join(","))?;
     let h = |m: f64| u.convert(Quantity::Height, m);
-    for e in &r.entries {
-        let f = e.flight;
-        let flies = f.is_some_and(|f| f.status == FlightStatus::Apex);
-        let fl = |get: fn(&rocketgram_core::guide::GuideFlight) -> f64| {
-            opt(f.filter(|_| flies).map(|f| get(&f)))
-        };
-        let status = if e.is_ok() {
-            "ok".to_owned()
-        } else {
-            e.concerns
-                .iter()
-                .map(Concern::name)
-                .collect::<Vec<_>>()
-                .join(";")
-        };
-        let mut notes: Vec<String> = e.concerns.iter().map(Concern::describe).collect();
-        notes.extend(
-            e.warnings
-                .iter()
-                .map(rocketgram_core::guide::GuideWarning::describe),
-        );
-        let range = e.range;
-        let spread = e.spread.as_ref().filter(|s| s.apogee_m.1 > 0.0);
-        let mc = e.monte_carlo.as_ref();
-        let cells: Vec<String> = vec![
-            e.motor.manufacturer.clone(),
-            e.motor.designation.clone(),
-            e.motor.common_name.clone(),
-            e.motor.impulse_class.to_string(),
-            e.motor
-                .motor_type
-                .map_or_else(String::new, |t| t.name().to_owned()),
-            format!("{}", u.convert(Quantity::Diameter, e.motor.diameter_m)),
-            format!("{}", u.convert(Quantity::Diameter, e.motor.length_m)),
-            e.curves.to_string(),
-            format!("{}", e.total_impulse_ns),
-            format!("{}", e.burn_time_s),
-            format!("{}", u.convert(Quantity::Mass, e.liftoff_mass_kg)),
-            format!("{}", e.k_site_kg_m),
-            status,
-            opt(f.map(|f| f.thrust_to_weight)),
-            opt(f
-                .and_then(|f| f.rail_exit_velocity_m_s)
-                .map(|v| u.convert(Quantity::Speed, v))),
-            opt(f
-                .filter(|_| flies)
-                .map(|f| u.convert(Quantity::Speed, f.max_velocity_m_s))),
-            fl(|f| f.max_mach),
-            opt(f
-                .filter(|_| flies)
-                .map(|f| f.max_acceleration_m_s2 / STANDARD_GRAVITY)),
-            opt(f.map(|f| f.burnout_time_s)),
-            opt(f.filter(|_| flies).map(|f| h(f.burnout_height_m))),
-            opt(f.filter(|_| flies).map(|f| h(f.apogee_m))),
-            fl(|f| f.apex_time_s),
-            opt(f.and_then(|f| f.ideal_delay_s)),
-            opt(e.nearest_delay.map(|p| p.delay_s)),
-            opt(e.nearest_delay.map(|p| p.error_s)),
-            e.nearest_delay
-                .map_or_else(String::new, |p| p.kind.name().to_owned()),
-            opt(e.nearest_sold_delay.map(|p| p.delay_s)),
-            seconds_space(&e.delays.delays_s),
-            e.delays
-                .sold_s
-                .as_deref()
-                .map_or_else(String::new, seconds_space),
-            e.delays.origin.name().to_owned(),
-            e.delays.plugged.to_string(),
-            opt(range.map(|r| h(r.apogee_m.low))),
-            opt(range.map(|r| h(r.apogee_m.high))),
-            range.map_or_else(String::new, |r| r.apogee_m.method.name().to_owned()),
-            opt(range.map(|r| r.apex_time_s.low)),
-            opt(range.map(|r| r.apex_time_s.high)),
-            range.map_or_else(String::new, |r| r.apex_time_s.method.name().to_owned()),
-            opt(spread.map(|s| h(s.apogee_m.0))),
-            opt(spread.map(|s| h(s.apogee_m.1))),
-            opt(spread.map(|s| s.apex_time_s.0)),
-            opt(spread.map(|s| s.apex_time_s.1)),
-            opt(mc.and_then(|m| m.apogee_m).map(|p| h(p.p5))),
-            opt(mc.and_then(|m| m.apogee_m).map(|p| h(p.p50))),
-            opt(mc.and_then(|m| m.apogee_m).map(|p| h(p.p95))),
-            opt(mc.and_then(|m| m.ejection_after_apex_s).map(|p| p.p5)),
-            opt(mc.and_then(|m| m.ejection_after_apex_s).map(|p| p.p50)),
-            opt(mc.and_then(|m| m.ejection_after_apex_s).map(|p| p.p95)),
-            notes.join("; "),
-        ];
-        let mut line = String::new();
-        for (i, c) in cells.iter().enumerate() {
-            if i > 0 {
-                line.push(',');
-            }
-            let _ = write!(line, "{}", csv_field(c));
-        }
-        writeln!(out, "{line}")?;
+    let rows = r
+        .entries
+        .iter()
+        .map(|e| {
+            let f = e.flight;
+            let fly = f.filter(|f| f.status == FlightStatus::Apex);
+            let status = if e.is_ok() {
+                "ok".to_owned()
+            } else {
+                e.concerns
+                    .iter()
+                    .map(Concern::name)
+                    .collect::<Vec<_>>()
+                    .join(";")
+            };
+            let mut notes: Vec<String> = e.concerns.iter().map(Concern::describe).collect();
+            notes.extend(
+                e.warnings
+                    .iter()
+                    .map(rocketgram_core::guide::GuideWarning::describe),
+            );
+            let range = e.range;
+            let spread = e.spread.as_ref().filter(|s| s.apogee_m.1 > 0.0);
+            let mc = e.monte_carlo.as_ref();
+            let mc_h = mc.and_then(|m| m.apogee_m);
+            let mc_e = mc.and_then(|m| m.ejection_after_apex_s);
+            vec![
+                text(e.motor.manufacturer.clone()),
+                text(e.motor.designation.clone()),
+                text(e.motor.common_name.clone()),
+                text(e.motor.impulse_class.to_string()),
+                e.motor.motor_type.map_or(Cell::Empty, |t| text(t.name())),
+                Cell::Number(u.convert(Quantity::Diameter, e.motor.diameter_m)),
+                Cell::Number(u.convert(Quantity::Diameter, e.motor.length_m)),
+                Cell::Number(e.curves as f64),
+                Cell::Number(e.total_impulse_ns),
+                Cell::Number(e.burn_time_s),
+                Cell::Number(u.convert(Quantity::Mass, e.liftoff_mass_kg)),
+                Cell::Number(e.k_site_kg_m),
+                text(status),
+                num(f.map(|f| f.thrust_to_weight)),
+                num(f
+                    .and_then(|f| f.rail_exit_velocity_m_s)
+                    .map(|v| u.convert(Quantity::Speed, v))),
+                num(fly.map(|f| u.convert(Quantity::Speed, f.max_velocity_m_s))),
+                num(fly.map(|f| f.max_mach)),
+                num(fly.map(|f| f.max_acceleration_m_s2 / STANDARD_GRAVITY)),
+                num(f.map(|f| f.burnout_time_s)),
+                num(fly.map(|f| h(f.burnout_height_m))),
+                num(fly.map(|f| h(f.apogee_m))),
+                num(fly.map(|f| f.apex_time_s)),
+                num(f.and_then(|f| f.ideal_delay_s)),
+                num(e.nearest_delay.map(|p| p.delay_s)),
+                num(e.nearest_delay.map(|p| p.error_s)),
+                e.nearest_delay.map_or(Cell::Empty, |p| text(p.kind.name())),
+                num(e.nearest_sold_delay.map(|p| p.delay_s)),
+                text(seconds_space(&e.delays.delays_s)),
+                e.delays
+                    .sold_s
+                    .as_deref()
+                    .map_or(Cell::Empty, |s| text(seconds_space(s))),
+                text(e.delays.origin.name()),
+                Cell::Flag(e.delays.plugged),
+                num(range.map(|r| h(r.apogee_m.low))),
+                num(range.map(|r| h(r.apogee_m.high))),
+                range.map_or(Cell::Empty, |r| text(r.apogee_m.method.name())),
+                num(range.map(|r| r.apex_time_s.low)),
+                num(range.map(|r| r.apex_time_s.high)),
+                range.map_or(Cell::Empty, |r| text(r.apex_time_s.method.name())),
+                num(spread.map(|s| h(s.apogee_m.0))),
+                num(spread.map(|s| h(s.apogee_m.1))),
+                num(spread.map(|s| s.apex_time_s.0)),
+                num(spread.map(|s| s.apex_time_s.1)),
+                num(mc_h.map(|p| h(p.p5))),
+                num(mc_h.map(|p| h(p.p50))),
+                num(mc_h.map(|p| h(p.p95))),
+                num(mc_e.map(|p| p.p5)),
+                num(mc_e.map(|p| p.p50)),
+                num(mc_e.map(|p| p.p95)),
+                text(notes.join("; ")),
+            ]
+        })
+        .collect();
+    (head, rows)
+}
+
+/// Writes [`records`] as CSV: a header naming every column and its unit, one row per motor.
+///
+/// # Errors
+/// Writing to `out`.
+pub fn write_csv(r: &GuideReport, u: UnitSystem, out: &mut dyn Write) -> std::io::Result<()> {
+    let (head, rows) = records(r, u);
+    writeln!(out, "{}", head.join(","))?;
+    for row in rows {
+        let cells: Vec<String> = row.iter().map(Cell::csv).collect();
+        writeln!(out, "{}", cells.join(","))?;
     }
     Ok(())
 }

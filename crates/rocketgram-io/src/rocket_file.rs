@@ -549,6 +549,54 @@ pub fn launch_conditions(file: &LaunchFile, over: &LaunchOverrides) -> Result<La
     Ok(launch)
 }
 
+/// Lowest and highest liftoff mass (kg) and drag parameter (kg/m).
+pub type UncertaintyBox = ((f64, f64), (f64, f64));
+
+/// The box of liftoff masses and drag parameters of one flight with stated uncertainties: the
+/// mass `m ± dm` (`dm` absolute, or a fraction of `m`), and `K ± dK` where a fraction scales
+/// `K` and an absolute value is a `Cd` difference (`dK = K dCd/Cd`), or, for a drag given as
+/// `K`, a `K` difference. `None` when neither is given.
+///
+/// # Errors
+/// [`Error::Core`] ([`rocketgram_core::Error::OutOfRange`]) unless each half width is `>= 0`
+/// and below its value.
+pub fn uncertainty_box(
+    rocket: &rocketgram_core::Rocket,
+    k_kg_m: f64,
+    cd_uncertainty: Option<Amount>,
+    mass_uncertainty: Option<Amount>,
+) -> Result<Option<UncertaintyBox>> {
+    if cd_uncertainty.is_none() && mass_uncertainty.is_none() {
+        return Ok(None);
+    }
+    let m = rocket.liftoff_mass_kg;
+    let dm = mass_uncertainty.map_or(0.0, |a| a.of(m));
+    let dk = match (cd_uncertainty, rocket.drag) {
+        (None, _) => 0.0,
+        (Some(Amount::Fraction(f)), _) => f * k_kg_m,
+        (Some(Amount::Absolute(d)), rocketgram_core::Drag::Body { cd, .. }) => k_kg_m * d / cd,
+        (Some(Amount::Absolute(d)), rocketgram_core::Drag::K(_)) => d,
+    };
+    let bad = |name, value, allowed| {
+        Error::Core(rocketgram_core::Error::OutOfRange {
+            name,
+            value,
+            allowed,
+        })
+    };
+    if !(dm.is_finite() && dm >= 0.0 && dm < m) {
+        return Err(bad("mass uncertainty", dm, ">= 0 and below the mass"));
+    }
+    if !(dk.is_finite() && dk >= 0.0 && dk < k_kg_m) {
+        return Err(bad(
+            "Cd uncertainty",
+            dk,
+            ">= 0 and below the value (as K, kg/m)",
+        ));
+    }
+    Ok(Some(((m - dm, m + dm), (k_kg_m - dk, k_kg_m + dk))))
+}
+
 /// The file key a core validation error is about.
 fn core_key(e: &rocketgram_core::Error) -> Option<&'static str> {
     match e {

@@ -110,6 +110,13 @@ pub struct PyFlightResult {
     warnings: Vec<(&'static str, f64)>,
     /// The sampled trajectory if asked for (``trajectory=True``), else None.
     trajectory: Option<Py<PyTrajectory>>,
+    /// With ``cd_uncertainty`` or ``mass_uncertainty``: the apogee range ``(low, high,
+    /// method)``, m; method ``"corners"``, ``"edge_search"`` or ``"sampled"``. Else None.
+    apogee_range_m: Option<(f64, f64, &'static str)>,
+    /// The apex-time range, s, as ``apogee_range_m``.
+    apex_time_range_s: Option<(f64, f64, &'static str)>,
+    /// The ideal-delay range, s, as ``apogee_range_m``.
+    ideal_delay_range_s: Option<(f64, f64, &'static str)>,
 }
 
 fn status_name(s: FlightStatus) -> &'static str {
@@ -195,6 +202,13 @@ fn drag_of(
 ///     kg/m³; default the standard atmosphere at the site.
 /// trajectory : bool, default False
 ///     Also return the sampled trajectory (:class:`Trajectory`).
+/// cd_table : str, os.PathLike or DragTable, optional
+///     A ``Cd(Mach)`` table instead of ``cd`` (needs ``diameter``; ``K`` uses its low-Mach
+///     ``Cd``), see :func:`read_drag_table`.
+/// cd_uncertainty : float or str, optional
+///     ``Cd ±`` this (absolute; with ``k``: ``K ±``), or ``"10%"``: adds the ranges.
+/// mass_uncertainty : float or str, optional
+///     Mass ``±`` this (kg, ``"50g"``), or ``"2%"``: adds the ranges.
 ///
 /// Returns
 /// -------
@@ -214,7 +228,8 @@ fn drag_of(
 #[pyfunction]
 #[pyo3(signature = (motor, *, mass, diameter = None, cd = None, k = None, site_altitude = 0.0,
     model = "atmosphere".to_owned(), temperature_offset = 0.0, g0 = rocketgram_core::STANDARD_GRAVITY,
-    gravity = None, rho = None, trajectory = false))]
+    gravity = None, rho = None, trajectory = false, cd_table = None, cd_uncertainty = None,
+    mass_uncertainty = None))]
 #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python function
 pub fn flight(
     py: Python<'_>,
@@ -230,6 +245,9 @@ pub fn flight(
     gravity: Option<String>,
     rho: Option<f64>,
     trajectory: bool,
+    cd_table: Option<Bound<'_, PyAny>>,
+    cd_uncertainty: Option<crate::guide::Given>,
+    mass_uncertainty: Option<crate::guide::Given>,
 ) -> PyResult<PyFlightResult> {
     let setup = Setup {
         site_altitude_m: site_altitude,
@@ -239,19 +257,52 @@ pub fn flight(
         gravity,
         rho_kg_m3: rho,
     };
-    let (config, site) = setup.build()?;
+    let (mut config, site) = setup.build()?;
+    let table = cd_table
+        .map(|t| crate::guide::table_of(py, &t))
+        .transpose()?;
+    let cd = match (&table, cd) {
+        (Some(_), Some(_)) => {
+            return Err(invalid("cd_table", "give either cd or cd_table, not both").into());
+        }
+        (Some(t), None) => {
+            config.drag_shape = Some(t.power_off.shape());
+            Some(t.power_off.cd_low_mach())
+        }
+        (None, cd) => cd,
+    };
     let rocket = Rocket {
         liftoff_mass_kg: mass,
         drag: drag_of(diameter, cd, k)?,
     };
+    let cd_amount = cd_uncertainty
+        .map(|g| g.amount("cd_uncertainty", rocketgram_io::units::number))
+        .transpose()?;
+    let mass_amount = mass_uncertainty
+        .map(|g| g.amount("mass_uncertainty", rocketgram_io::units::mass_kg))
+        .transpose()?;
     let core_motor = &motor.motor;
-    let (prepared, flight) = py
-        .detach(|| -> rocketgram_core::Result<_> {
+    let (prepared, flight, range) = py
+        .detach(|| -> rocketgram_io::Result<_> {
             let prepared = FlightModel::new(core_motor, &site, &config)?;
             let flight = prepared.simulate(&rocket, trajectory)?;
-            Ok((prepared, flight))
+            let range = match rocketgram_io::rocket_file::uncertainty_box(
+                &rocket,
+                flight.k_site_kg_m,
+                cd_amount,
+                mass_amount,
+            )? {
+                Some((m, k)) if flight.apex.status == FlightStatus::Apex => {
+                    rocketgram_core::guide::apex_range(&prepared, m, k)?
+                }
+                _ => None,
+            };
+            Ok((prepared, flight, range))
         })
         .map_err(PyRocketgramError::from)?;
+    let iv = |i: rocketgram_core::guide::Interval| {
+        (i.low, i.high, rocketgram_core::Named::name(i.method))
+    };
     let a = flight.apex;
     let trajectory = if trajectory {
         Some(Py::new(
@@ -285,6 +336,9 @@ pub fn flight(
         delay_error_s: flight.delay_error_s,
         warnings: flight.warnings.iter().map(warning_pair).collect(),
         trajectory,
+        apogee_range_m: range.map(|r| iv(r.apogee_m)),
+        apex_time_range_s: range.map(|r| iv(r.apex_time_s)),
+        ideal_delay_range_s: range.map(|r| iv(r.coast_time_s)),
     })
 }
 

@@ -10,6 +10,7 @@ mod batch;
 mod config;
 mod error;
 mod flight;
+mod guide;
 mod motor;
 mod nomogram;
 mod results;
@@ -24,6 +25,10 @@ mod _core {
     use super::batch::{PyBatchReport, write_nomograms};
     #[pymodule_export]
     use super::flight::{PyFlightResult, PyTrajectory, flight, standard_density};
+    #[pymodule_export]
+    use super::guide::{
+        PyDragTable, PyGuideEntry, PyGuideResult, PyRocket, guide, read_drag_table,
+    };
     #[pymodule_export]
     use super::motor::{PyCatalog, PyFetchReport, PyMotor, PyMotorCurve, read_motor_file};
     #[pymodule_export]

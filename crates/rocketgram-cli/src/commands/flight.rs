@@ -207,33 +207,19 @@ fn uncertainty_range(
     rocket: &Rocket,
     flight: &Flight,
 ) -> anyhow::Result<Option<ApexRange>> {
-    if args.cd_uncertainty.is_none() && args.mass_uncertainty.is_none() {
+    let Some((mass, k)) = rocketgram_io::rocket_file::uncertainty_box(
+        rocket,
+        flight.k_site_kg_m,
+        args.cd_uncertainty,
+        args.mass_uncertainty,
+    )?
+    else {
         return Ok(None);
-    }
+    };
     if flight.apex.status != FlightStatus::Apex {
         anyhow::bail!("no uncertainty range: the rocket reaches no apex");
     }
-    let m = rocket.liftoff_mass_kg;
-    let dm = args.mass_uncertainty.map_or(0.0, |a| a.of(m));
-    let k = flight.k_site_kg_m;
-    // An uncertainty of Cd scales K: absolute values are relative to Cd (or to K itself).
-    let dk = match (args.cd_uncertainty, rocket.drag) {
-        (None, _) => 0.0,
-        (Some(units::Amount::Fraction(f)), _) => f * k,
-        (Some(units::Amount::Absolute(d)), Drag::Body { cd, .. }) => k * d / cd,
-        (Some(units::Amount::Absolute(d)), Drag::K(_)) => d,
-    };
-    if !(dm >= 0.0 && dm < m && dk >= 0.0 && dk < k) {
-        anyhow::bail!(
-            "the uncertainty must be >= 0 and smaller than the value: mass ±{dm} kg of {m} kg, \
-             K ±{dk} kg/m of {k} kg/m"
-        );
-    }
-    Ok(rocketgram_core::guide::apex_range(
-        model,
-        (m - dm, m + dm),
-        (k - dk, k + dk),
-    )?)
+    Ok(rocketgram_core::guide::apex_range(model, mass, k)?)
 }
 
 fn print_range(out: &mut dyn Write, r: &ApexRange) -> std::io::Result<()> {
