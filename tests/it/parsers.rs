@@ -241,10 +241,18 @@ fn eng_delay_spellings_of_the_catalogue() {
         );
         assert!(m.warnings.is_empty(), "{field}: {:?}", m.warnings);
     }
+    // AeroTech's letter codes read as their delays (X = 18 s, ThrustCurve's atdelays.js); a
+    // token that is neither a number nor a code is dropped with a warning.
     let m = parse_eng(&text.replace("3-5-7", "4-X"), Path::new("x.eng")).unwrap();
     assert_eq!(
         (m.delays_raw.as_str(), m.delays.seconds.as_slice()),
-        ("4-X", &[4.0][..])
+        ("4-X", &[4.0, 18.0][..])
+    );
+    assert!(m.warnings.is_empty(), "{:?}", m.warnings);
+    let m = parse_eng(&text.replace("3-5-7", "4-Q"), Path::new("x.eng")).unwrap();
+    assert_eq!(
+        (m.delays_raw.as_str(), m.delays.seconds.as_slice()),
+        ("4-Q", &[4.0][..])
     );
     assert_eq!(kinds(&m), [WarningKind::Other]);
 }

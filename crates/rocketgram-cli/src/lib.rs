@@ -45,6 +45,8 @@ pub enum Command {
     Catalog(commands::catalog::CatalogArgs),
     /// Apogee and time to apogee of one rocket on one motor
     Flight(commands::flight::FlightArgs),
+    /// One rocket on every catalogue motor that fits it: apogee, delays, status, uncertainty
+    Guide(Box<commands::guide::GuideArgs>),
     /// Nomograms of many motors, in parallel, into one results file (MCAP), or into a PDF
     Nomograms(commands::nomograms::NomogramsArgs),
     /// Draw the nomograms of a results file into a PDF and PNGs (in the Python package)
@@ -110,6 +112,7 @@ pub fn run_with(cli: Cli, out: &mut dyn Write, host: &mut dyn Host) -> anyhow::R
         Command::Catalog(args) => commands::catalog::run(args, catalog, out),
         Command::Flight(args) => commands::flight::run(&args, catalog, out),
         Command::Nomograms(args) => commands::nomograms::run(&args, catalog, out, host),
+        Command::Guide(args) => commands::guide::run(&args, catalog, out),
         Command::Render(args) => {
             out.flush()?;
             commands::draw::draw(host, "render", &args)

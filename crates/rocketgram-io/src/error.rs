@@ -76,6 +76,56 @@ pub enum Error {
     /// A motor name matched nothing, or several motors; or a manufacturer has no motors.
     #[error(transparent)]
     MotorLookup(#[from] LookupError),
+    /// A motor named for the guide does not fit the rocket's motor mount.
+    #[error(
+        "{manufacturer} {designation} ({diameter_mm:.1} mm, {length_mm:.0} mm long) does not fit \
+         the rocket's {mount_mm:.1} mm mount{}",
+        max_length_mm.map_or_else(String::new, |l| format!(" (at most {l:.0} mm long)"))
+    )]
+    MotorDoesNotFit {
+        /// The motor's manufacturer.
+        manufacturer: String,
+        /// The motor's designation.
+        designation: String,
+        /// Its diameter, mm.
+        diameter_mm: f64,
+        /// Its length, mm.
+        length_mm: f64,
+        /// The rocket's mount diameter, mm.
+        mount_mm: f64,
+        /// The rocket's longest motor, mm, if it has one.
+        max_length_mm: Option<f64>,
+    },
+    /// No motor of the (filtered) catalogue fits the rocket's motor mount.
+    #[error(
+        "no motor of {scope}{}",
+        if nearest.is_empty() {
+            ": nothing to fly".to_owned()
+        } else {
+            format!(
+                " fits a {mount_mm:.1} mm mount{} (diameters within {tolerance_mm} mm); nearest \
+                 mount sizes: {}",
+                max_length_mm.map_or_else(String::new, |l| format!(" at most {l:.0} mm long")),
+                nearest
+                    .iter()
+                    .map(|(d, n)| format!("{d} mm ({n} motor{})", if *n == 1 { "" } else { "s" }))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        }
+    )]
+    NoMotorFits {
+        /// What was searched: `the catalogue`, with its filter.
+        scope: String,
+        /// The rocket's mount diameter, mm.
+        mount_mm: f64,
+        /// The rocket's longest motor, mm, if it has one.
+        max_length_mm: Option<f64>,
+        /// The matching tolerance of diameters, mm.
+        tolerance_mm: f64,
+        /// The catalogue's mount sizes nearest to the rocket's (mm, motor count), nearest first.
+        nearest: Vec<(f64, usize)>,
+    },
     /// A download from the ThrustCurve.org API failed.
     #[error("{url}: {reason}")]
     Http {
@@ -216,6 +266,19 @@ pub enum Error {
         done: usize,
         /// Motors in the run.
         total: usize,
+    },
+    /// A rocket description (`rocket.toml`) or a drag table (CSV) is malformed: names the
+    /// file, the line (1-based, where there is one) and the key or column.
+    #[error("{}{}: {reason}", path.display(), line.map_or_else(String::new, |l| format!(":{l}")))]
+    Input {
+        /// The file.
+        path: PathBuf,
+        /// The line, 1-based (`None` for the file as a whole, e.g. a missing key).
+        line: Option<usize>,
+        /// The key or column, as the file spells it.
+        field: Option<String>,
+        /// What is wrong, naming the key or column and what is allowed.
+        reason: String,
     },
     /// The core rejected a value.
     #[error(transparent)]

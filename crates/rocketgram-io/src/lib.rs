@@ -16,7 +16,12 @@
 //! - [`atomic`]: writing files atomically (temporary file, then rename);
 //! - [`results`]: the nomogram results file (MCAP, JSON messages with a JSON Schema);
 //! - [`compute`]: a catalogue motor's nomogram as a results-file record;
-//! - [`batch`]: the nomograms of many motors, computed in parallel into one results file.
+//! - [`batch`]: the nomograms of many motors, computed in parallel into one results file;
+//! - [`rocket_file`]: `rocket.toml`, a rocket description for the motor guide;
+//! - [`drag_table`]: `Cd(Mach)` tables from CSV (two columns, RASAero II, OpenRocket);
+//! - [`guide`]: the catalogue motors that fit a rocket, as the core's guide motors;
+//! - [`guide_report`]: the guide's table, CSV and JSON;
+//! - [`units`]: unit-aware parsing of typed values, and the units of shown values.
 #![warn(missing_docs)]
 
 pub mod atomic;
@@ -26,15 +31,19 @@ pub mod checks;
 pub mod compute;
 mod curve;
 pub mod delays;
+pub mod drag_table;
 pub mod eng;
 pub mod error;
 pub mod fetch;
+pub mod guide;
+pub mod guide_report;
 pub mod lookup;
 pub mod metadata;
 pub mod motor_file;
 mod number;
 pub mod parsed;
 pub mod results;
+pub mod rocket_file;
 pub mod rse;
 pub mod units;
 

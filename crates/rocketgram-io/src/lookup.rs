@@ -441,6 +441,22 @@ fn edit_distance(a: &str, b: &str) -> usize {
     prev[b.len()]
 }
 
+/// A guide's entries are looked up by their motors' names (`GuideResult.find` in Python).
+impl MotorNames for rocketgram_core::guide::GuideEntry {
+    fn designation(&self) -> &str {
+        &self.motor.designation
+    }
+    fn common_name(&self) -> &str {
+        &self.motor.common_name
+    }
+    fn manufacturer(&self) -> &str {
+        &self.motor.manufacturer
+    }
+    fn manufacturer_names(&self) -> Vec<&str> {
+        vec![&self.motor.manufacturer, &self.motor.manufacturer_abbrev]
+    }
+}
+
 /// A motor's names on their own (e.g. of a results-file record).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct MotorName {

@@ -369,7 +369,9 @@ impl PyRocketgramError {
                     attrs.extend(catalog_attrs(py, dir, None)?);
                     (Class::Catalog, Args::Message(message))
                 }
-                IoE::MotorLookup(_) => (Class::MotorLookup, Args::Message(message)),
+                IoE::MotorLookup(_) | IoE::MotorDoesNotFit { .. } | IoE::NoMotorFits { .. } => {
+                    (Class::MotorLookup, Args::Message(message))
+                }
                 // Not the caller's input: the machine (threads) or a stop the binding turns back
                 // into the Python exception that caused it.
                 IoE::Threads(_)
@@ -385,6 +387,13 @@ impl PyRocketgramError {
                         "parameter",
                         "manufacturer".into_pyobject(py)?.into_any().unbind(),
                     ));
+                    (Class::InvalidValue, Args::Message(message))
+                }
+                IoE::Input {
+                    path, line, field, ..
+                } => {
+                    attrs.push(("parameter", field.into_pyobject(py)?.into_any().unbind()));
+                    attrs.extend(catalog_attrs(py, path, *line)?);
                     (Class::InvalidValue, Args::Message(message))
                 }
                 IoE::Core(core) => {

@@ -11,6 +11,7 @@ mod cli;
 mod config;
 mod error;
 mod flight;
+mod guide;
 mod motor;
 mod nomogram;
 mod results;
@@ -27,6 +28,10 @@ mod _core {
     use super::cli::cli_main;
     #[pymodule_export]
     use super::flight::{PyFlightResult, PyTrajectory, flight, standard_density};
+    #[pymodule_export]
+    use super::guide::{
+        PyDragTable, PyGuideEntry, PyGuideResult, PyRocket, guide, read_drag_table,
+    };
     #[pymodule_export]
     use super::motor::{PyCatalog, PyFetchReport, PyMotor, PyMotorCurve, read_motor_file};
     #[pymodule_export]

@@ -4,5 +4,6 @@ pub mod catalog;
 pub mod draw;
 pub mod fetch;
 pub mod flight;
+pub mod guide;
 pub mod nomograms;
 pub mod setup;
