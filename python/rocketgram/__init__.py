@@ -19,6 +19,7 @@ from rocketgram._core import (
     FLAG_HIGH_MACH,
     FLAG_LOW_THRUST_TO_WEIGHT,
     FLAG_NO_LIFTOFF,
+    MAX_FLIGHTS,
     BatchReport,
     BestMass,
     Catalog,
@@ -64,11 +65,13 @@ from rocketgram.exceptions import (
     ResultsFileError,
     RocketgramError,
 )
+from rocketgram.flights import Flights, flights
 
 __all__ = [
     "FLAG_HIGH_MACH",
     "FLAG_LOW_THRUST_TO_WEIGHT",
     "FLAG_NO_LIFTOFF",
+    "MAX_FLIGHTS",
     "BatchReport",
     "BestMass",
     "Catalog",
@@ -80,6 +83,7 @@ __all__ = [
     "FetchReport",
     "FileAccessError",
     "FlightResult",
+    "Flights",
     "GuideEntry",
     "GuideResult",
     "IntegrationError",
@@ -100,6 +104,7 @@ __all__ = [
     "Trajectory",
     "__version__",
     "flight",
+    "flights",
     "guide",
     "plot",
     "nomogram",

@@ -27,6 +27,7 @@ __all__ = [
     "FLAG_HIGH_MACH",
     "FLAG_LOW_THRUST_TO_WEIGHT",
     "FLAG_NO_LIFTOFF",
+    "MAX_FLIGHTS",
     "Failure",
     "FetchReport",
     "FileAccessError",
@@ -52,6 +53,7 @@ __all__ = [
     "__version__",
     "cli_main",
     "flight",
+    "flights",
     "guide",
     "nomogram",
     "open_results",
@@ -306,6 +308,24 @@ def flight(
     cd_uncertainty: float | str | None = None,
     mass_uncertainty: float | str | None = None,
 ) -> FlightResult: ...
+MAX_FLIGHTS: int
+
+def flights(
+    motor: Motor,
+    mass: _Float1,
+    k: _Float1 | None = None,
+    diameter: _Float1 | None = None,
+    cd: _Float1 | None = None,
+    *,
+    site_altitude: float = 0.0,
+    model: _Model = ...,
+    temperature_offset: float = 0.0,
+    g0: float = ...,
+    gravity: _Gravity | None = None,
+    rho: float | None = None,
+    steps: int | None = None,
+    segment_steps: int | None = None,
+) -> dict[str, Any]: ...
 @final
 class Surfaces:
     @property

@@ -906,3 +906,55 @@ fn lockstep_lanes_are_bit_identical_to_single_apex_calls() {
          above 20 km {above_20_km}"
     );
 }
+
+/// `FlightModel::apexes` (the batch behind Python's `rocketgram.flights`) equals one
+/// `FlightModel::apex` call per rocket, bit for bit and in the caller's order: a shuffled batch
+/// of J350W rockets in which some masses repeat (flown in lockstep lanes, runs of 1 to 9 equal
+/// masses: full chunks of four and short remainders) and others are unique, errors included (a
+/// mass below the loaded motor, a negative `K`); mismatched lengths are an error naming `k`.
+#[test]
+fn batch_apexes_equal_single_calls() {
+    let cat = catalog::shared();
+    let j350 = cat.find("J350W").unwrap().to_motor();
+    let fm = model(
+        &j350,
+        &LaunchSite::default(),
+        &FlightConfig::new(Model::Atmosphere),
+    );
+    let (mut masses, mut ks) = (Vec::new(), Vec::new());
+    for run in 1..=9_u32 {
+        let m = 1.5 + 0.37 * f64::from(run);
+        for j in 0..run {
+            masses.push(m);
+            ks.push(1e-4 * (1.0 + f64::from(j)));
+        }
+    }
+    for j in 0..7_u32 {
+        masses.push(2.0 + 0.11 * f64::from(j));
+        ks.push(3e-3 / (1.0 + f64::from(j)));
+    }
+    masses.extend([0.1, 3.0]);
+    ks.extend([1e-3, -1.0]);
+    // A fixed shuffle (multiplicative stride), so equal masses are not adjacent in the input.
+    let n = masses.len();
+    let order: Vec<usize> = (0..n).map(|i| (i * 37) % n).collect();
+    let mut seen = order.clone();
+    seen.sort_unstable();
+    assert!(seen.into_iter().eq(0..n), "the stride is coprime to {n}");
+    let masses: Vec<f64> = order.iter().map(|&i| masses[i]).collect();
+    let ks: Vec<f64> = order.iter().map(|&i| ks[i]).collect();
+    let got = fm.apexes(&masses, &ks).unwrap();
+    assert_eq!(got.len(), n);
+    let mut errors = 0;
+    for ((r, &m), &k) in got.iter().zip(&masses).zip(&ks) {
+        let want = fm.apex(m, k);
+        errors += usize::from(want.is_err());
+        assert_eq!(apex_bits(r), apex_bits(&want), "m {m} K {k}");
+    }
+    assert_eq!(errors, 2);
+    let err = fm.apexes(&masses, &ks[1..]).unwrap_err();
+    assert!(
+        matches!(err, Error::InvalidConfig { parameter: "k", .. }),
+        "{err}"
+    );
+}

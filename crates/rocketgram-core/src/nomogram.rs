@@ -17,7 +17,7 @@ use crate::levels::round_levels;
 use crate::motor::Motor;
 
 /// Grid rows (`K` values) integrated in lockstep by [`surfaces`].
-const LANES: usize = 4;
+const LANES: usize = crate::flight::BATCH_LANES;
 
 /// Flag bit: liftoff thrust-to-weight below 5 (the usual safety minimum).
 pub const FLAG_LOW_THRUST_TO_WEIGHT: u8 = 1;
@@ -292,7 +292,7 @@ pub fn surfaces(model: &FlightModel, mass: Axis, k: Axis) -> Result<Surfaces> {
             out.apogee_m.push(if flies { apex.h_s } else { 0.0 });
             out.apex_time_s.push(if flies { apex.t_s } else { 0.0 });
             out.coast_time_s
-                .push(if flies { apex.t_s - apex.t_b } else { 0.0 });
+                .push(if flies { apex.coast_time_s() } else { 0.0 });
             out.flags.push(flags_of(&apex));
             out.max_mach.push(if flies { apex.max_mach } else { 0.0 });
         }
@@ -340,7 +340,7 @@ impl Quantity {
         match self {
             Self::Apogee => apex.h_s,
             Self::ApexTime => apex.t_s,
-            Self::CoastTime => apex.t_s - apex.t_b,
+            Self::CoastTime => apex.coast_time_s(),
             Self::MaxMach => apex.max_mach,
             Self::ThrustToWeight => apex.thrust_to_weight,
         }

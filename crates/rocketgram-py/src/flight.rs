@@ -3,7 +3,7 @@
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use rocketgram_core::{Drag, FlightModel, FlightStatus, FlightWarning, Named, Rocket, Sample};
+use rocketgram_core::{Drag, FlightStatus, FlightWarning, Named, Rocket, Sample};
 
 use crate::arrays::vector;
 use crate::config::Settings;
@@ -266,7 +266,7 @@ pub fn flight(
     let core_motor = &motor.motor;
     let (prepared, flight, range) = py
         .detach(|| -> rocketgram_io::Result<_> {
-            let prepared = FlightModel::new(core_motor, &site, &config)?;
+            let prepared = motor.prepared(&site, &config)?;
             let flight = prepared.simulate(&rocket, trajectory)?;
             let range = match rocketgram_io::rocket_file::uncertainty_box(
                 &rocket,

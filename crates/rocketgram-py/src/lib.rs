@@ -11,6 +11,7 @@ mod cli;
 mod config;
 mod error;
 mod flight;
+mod flights;
 mod guide;
 mod motor;
 mod nomogram;
@@ -28,6 +29,8 @@ mod _core {
     use super::cli::cli_main;
     #[pymodule_export]
     use super::flight::{PyFlightResult, PyTrajectory, flight, standard_density};
+    #[pymodule_export]
+    use super::flights::flights;
     #[pymodule_export]
     use super::guide::{
         PyDragTable, PyGuideEntry, PyGuideResult, PyRocket, guide, read_drag_table,
@@ -50,6 +53,7 @@ mod _core {
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        m.add("MAX_FLIGHTS", super::flights::MAX_FLIGHTS)?;
         m.add("FLAG_LOW_THRUST_TO_WEIGHT", FLAG_LOW_THRUST_TO_WEIGHT)?;
         m.add("FLAG_HIGH_MACH", FLAG_HIGH_MACH)?;
         m.add("FLAG_NO_LIFTOFF", FLAG_NO_LIFTOFF)?;

@@ -2,10 +2,13 @@
 //! data files, as Python objects.
 
 use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use rocketgram_core::{ImpulseClass, MassCurve, ThrustCurve};
+use rocketgram_core::{
+    FlightConfig, FlightModel, ImpulseClass, LaunchSite, MassCurve, ThrustCurve,
+};
 use rocketgram_io::MotorFile;
 use rocketgram_io::catalog::{Catalog, CatalogCurve, CatalogMotor, Filter, locate};
 use rocketgram_io::fetch::{FetchOptions, FetchReport, fetch_catalog};
@@ -164,9 +167,44 @@ pub struct PyMotor {
     /// Every data file of the motor, the selected one first.
     #[pyo3(get)]
     curves: Vec<Py<PyMotorCurve>>,
+    /// The flight model last prepared for this motor, with the site and configuration it was
+    /// prepared for ([`PyMotor::prepared`]).
+    prepared: PreparedCache,
 }
 
+/// One prepared flight model per motor object: a loop of `flight()` calls with the same
+/// settings prepares the motor once (a different site or configuration replaces it).
+type PreparedCache = Mutex<Option<(LaunchSite, FlightConfig, Arc<FlightModel>)>>;
+
 impl PyMotor {
+    /// The flight model of this motor at `site` with `config`: the cached one when both are
+    /// the last call's, else prepared and cached. Bit-identical to `FlightModel::new` (it is
+    /// that model); a model that fails to prepare is not cached.
+    ///
+    /// # Errors
+    /// As [`FlightModel::new`].
+    pub(crate) fn prepared(
+        &self,
+        site: &LaunchSite,
+        config: &FlightConfig,
+    ) -> rocketgram_core::Result<Arc<FlightModel>> {
+        // A poisoned lock only means a panic elsewhere while it was held: the cache is a
+        // plain value either way, so take it.
+        let mut cache = self
+            .prepared
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some((s, c, model)) = cache.as_ref()
+            && s == site
+            && c == config
+        {
+            return Ok(Arc::clone(model));
+        }
+        let model = Arc::new(FlightModel::new(&self.motor, site, config)?);
+        *cache = Some((*site, config.clone(), Arc::clone(&model)));
+        Ok(model)
+    }
+
     pub(crate) fn from_catalog(py: Python<'_>, m: &CatalogMotor) -> PyResult<Self> {
         let curves = m
             .curves()
@@ -181,6 +219,7 @@ impl PyMotor {
             motor_type: m.motor_type.clone(),
             motor_id: m.motor_id.clone(),
             curves,
+            prepared: Mutex::new(None),
         })
     }
 
@@ -214,6 +253,7 @@ impl PyMotor {
             curves: vec![
                 Py::new(py, file).map_err(|e| PyRocketgramError::Internal(e.to_string()))?,
             ],
+            prepared: Mutex::new(None),
         })
     }
 
@@ -229,6 +269,7 @@ impl PyMotor {
             motor_id: None,
             curves: vec![curve],
             motor,
+            prepared: Mutex::new(None),
         })
     }
 }

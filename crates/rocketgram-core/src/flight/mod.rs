@@ -37,5 +37,5 @@ pub use inputs::{
     Drag, DragShape, FlightConfig, LIGHTEST_CHART_ROCKET, LaunchSite, MAX_CREDIBLE_MACH,
     MIN_THRUST_TO_WEIGHT, Model, Rocket, Steps, drag_parameter_kg_m,
 };
-pub use model::{FlightModel, simulate};
+pub use model::{BATCH_LANES, FlightModel, simulate};
 pub use outputs::{Apex, Flight, FlightStatus, FlightWarning, Sample};

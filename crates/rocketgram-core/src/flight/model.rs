@@ -331,6 +331,62 @@ impl FlightModel {
         }
     }
 
+    /// The apexes of many rockets `(masses[i], ks[i])` in parallel (rayon's current pool):
+    /// rockets of equal mass are integrated in lockstep lanes of [`BATCH_LANES`], the rest one by
+    /// one. Each result is bit-identical to [`FlightModel::apex`] of its rocket (lanes are, see
+    /// [`FlightModel::apex_lanes`]; test `batch_apexes_equal_single_calls`).
+    ///
+    /// # Errors
+    /// [`Error::InvalidConfig`] if the two slices differ in length; per rocket, as
+    /// [`FlightModel::apex`].
+    pub fn apexes(&self, masses: &[f64], ks: &[f64]) -> Result<Vec<Result<Apex>>> {
+        use rayon::prelude::*;
+        if masses.len() != ks.len() {
+            return Err(Error::InvalidConfig {
+                parameter: "k",
+                reason: format!(
+                    "{} masses but {} values of K: give one K per mass",
+                    masses.len(),
+                    ks.len()
+                ),
+            });
+        }
+        let mut order: Vec<usize> = (0..masses.len()).collect();
+        order.sort_by(|&a, &b| masses[a].total_cmp(&masses[b]));
+        // Runs of bitwise-equal masses, cut into chunks of at most BATCH_LANES rockets.
+        let mut chunks: Vec<&[usize]> = Vec::new();
+        let mut start = 0;
+        for i in 1..=order.len() {
+            let run_ends = i == order.len()
+                || masses[order[i]].to_bits() != masses[order[start]].to_bits()
+                || i - start == BATCH_LANES;
+            if run_ends {
+                chunks.push(&order[start..i]);
+                start = i;
+            }
+        }
+        let mut solved: Vec<(usize, Result<Apex>)> = chunks
+            .par_iter()
+            .flat_map_iter(|chunk| {
+                let m = masses[chunk[0]];
+                let results: Vec<Result<Apex>> = if chunk.len() == 1 {
+                    vec![self.apex(m, ks[chunk[0]])]
+                } else {
+                    // A short chunk repeats its last K; the copies are dropped.
+                    let lane_ks: [f64; BATCH_LANES] =
+                        std::array::from_fn(|l| ks[chunk[l.min(chunk.len() - 1)]]);
+                    self.apex_lanes(m, lane_ks)
+                        .into_iter()
+                        .take(chunk.len())
+                        .collect()
+                };
+                chunk.iter().copied().zip(results)
+            })
+            .collect();
+        solved.sort_unstable_by_key(|(i, _)| *i);
+        Ok(solved.into_iter().map(|(_, r)| r).collect())
+    }
+
     /// The full result for one rocket, with the sampled trajectory if `trajectory` is set.
     ///
     /// # Errors
@@ -351,7 +407,7 @@ impl FlightModel {
         };
         let apex = apex?;
         let flies = apex.status == FlightStatus::Apex;
-        let ideal_delay_s = if flies { apex.t_s - apex.t_b } else { 0.0 };
+        let ideal_delay_s = if flies { apex.coast_time_s() } else { 0.0 };
         let nearest_delay_s = if flies {
             self.delays.nearest(ideal_delay_s)
         } else {
@@ -462,7 +518,7 @@ impl FlightModel {
                 mach: v * inv_a,
             });
         }
-        let coast = apex.t_s - apex.t_b;
+        let coast = apex.coast_time_s();
         for i in 1..=50 {
             let tau = coast * f64::from(i) / 50.0;
             let (v, dh) = closed_form::coast_state(apex.v_b, m0, k, g, tau);
@@ -489,6 +545,10 @@ impl FlightModel {
         }
     }
 }
+
+/// Lanes of [`FlightModel::apexes`] (and of the surface grids): four independent flights fill
+/// the pipeline of one core.
+pub const BATCH_LANES: usize = 4;
 
 fn check_k(k: f64) -> Result<f64> {
     if k.is_finite() && k >= 0.0 {

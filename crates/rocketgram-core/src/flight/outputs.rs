@@ -48,6 +48,14 @@ pub struct Apex {
 }
 
 impl Apex {
+    /// The coast time `t_S - t_B`, s: the ideal ejection delay (a motor's delay is counted
+    /// from burnout). Negative only for a flight that does not reach an apex
+    /// ([`FlightStatus::Apex`]), where callers use 0.
+    #[must_use]
+    pub fn coast_time_s(&self) -> f64 {
+        self.t_s - self.t_b
+    }
+
     pub(super) fn grounded(status: FlightStatus, t_b: f64, thrust_to_weight: f64) -> Self {
         Self {
             status,

@@ -665,7 +665,7 @@ impl Setup<'_> {
         let flight = model.simulate(&rocket, true)?;
         let a = flight.apex;
         let flies = a.status == FlightStatus::Apex;
-        let ideal = flies.then_some(a.t_s - a.t_b);
+        let ideal = flies.then_some(a.coast_time_s());
         entry.flight = Some(GuideFlight {
             status: a.status,
             liftoff_time_s: a.t_0,
@@ -758,7 +758,7 @@ impl Setup<'_> {
                 apogee_m: apex.h_s,
                 apex_time_s: apex.t_s,
                 coast_time_s: if apex.status == FlightStatus::Apex {
-                    apex.t_s - apex.t_b
+                    apex.coast_time_s()
                 } else {
                     0.0
                 },
