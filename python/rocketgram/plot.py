@@ -19,12 +19,13 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 
 from rocketgram._core import standard_density
+from rocketgram.masks import MASKS, Mask, MaskRegion, mask_regions, traced
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from rocketgram._core import FlightResult, LevelLine, Motor, Nomogram, Surfaces
+    from rocketgram._core import FlightResult, LevelLine, Motor, Nomogram
 
 __all__ = ["flight", "nomogram", "level_line_path"]
 
@@ -417,32 +418,91 @@ def _draw_lines(
     return count
 
 
-def _flag_regions(s: Surfaces) -> list[tuple[Any, str, str, float, str]]:
-    """The invalid regions present in the surfaces: ``(mask, colour, hatch, alpha, legend
-    text)``, in drawing order (the shading and its legend entries both follow this list)."""
-    regions = [
-        (s.no_liftoff, "#404040", "", 0.35, "no liftoff: thrust never exceeds weight"),
-        (s.low_thrust_to_weight, "#808080", "////", 0.12, "liftoff thrust/weight < 5: unsafe"),
-        (s.high_mach, "#d08000", "\\\\\\\\", 0.12, "Mach > 0.8: constant Cd not credible"),
-    ]
-    return [r for r in regions if r[0].any()]
+def _flag_regions(nomo: Nomogram) -> list[tuple[Mask, Any]]:
+    """The invalid regions present in the nomogram, in the order of :data:`MASKS` (the
+    shading and its legend entries both follow this list): ``(mask, region)`` with a
+    :class:`~rocketgram.masks.MaskRegion` bounded by the traced limit lines, or, for a
+    results file without them (schema version 1), the grid mask of the flag."""
+    if traced(nomo):
+        return [(r.mask, r) for r in mask_regions(nomo)]
+    s = nomo.surfaces
+    grids = [(m, np.asarray(getattr(s, m.name), dtype=bool)) for m in MASKS]
+    return [(m, g) for m, g in grids if g.any()]
 
 
-def _shade_flags(ax: Axes, s: Surfaces) -> None:
-    """Shades the invalid regions of the surfaces (grid cells, as ``contourf`` of the masks);
-    the legend entries come from :func:`_flag_regions`."""
-    mass, k = s.mass_kg, s.k_kg_m
-    for mask, color, hatch, alpha, _label in _flag_regions(s):
+def _bezier_path(segments: Any, *, closed: bool) -> Any:
+    """Cubic segments ``(n, 4, 2)`` as one ``MOVETO``/``CURVE4`` path (closed: ending in
+    ``CLOSEPOLY``)."""
+    from matplotlib.path import Path
+
+    vertices = [segments[0, 0], *segments[:, 1:].reshape(-1, 2)]
+    codes = [Path.MOVETO] + [Path.CURVE4] * (3 * len(segments))
+    if closed:
+        vertices.append(segments[0, 0])
+        codes.append(Path.CLOSEPOLY)
+    return Path(np.asarray(vertices, dtype=float), codes)
+
+
+#: Width of a masked region's boundary line, pt.
+MASK_EDGE_WIDTH = 0.6
+
+
+def _shade_flags(ax: Axes, nomo: Nomogram) -> None:
+    """Shades the invalid regions (:func:`_flag_regions`): each traced region as one path of
+    its loops (Bézier pieces of the limit lines joined along the chart's border, drawn
+    exactly, in data coordinates like the level lines) with its boundary line drawn thin;
+    what is known only per grid point (old results files; rockets that lift off but sink back
+    before burnout, :attr:`~rocketgram.masks.MaskRegion.cells`) as ``contourf`` cells."""
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path
+
+    s = nomo.surfaces
+
+    def cells(grid: Any, mask: Mask) -> None:
         ax.contourf(
-            mass,
-            k,
-            mask.astype(float),
+            s.mass_kg,
+            s.k_kg_m,
+            grid.astype(float),
             levels=[0.5, 1.5],
-            colors=[color],
-            alpha=alpha,
-            hatches=[hatch or None],
+            colors=[mask.color],
+            alpha=mask.alpha,
+            hatches=[mask.hatch or None],
             zorder=1,
         )
+
+    for mask, region in _flag_regions(nomo):
+        if not isinstance(region, MaskRegion):
+            cells(region, mask)
+            continue
+        if region.cells is not None:
+            cells(region.cells, mask)
+        if not region.loops:
+            continue
+        path = Path.make_compound_path(*[_bezier_path(loop, closed=True) for loop in region.loops])
+        patch = PathPatch(
+            path,
+            facecolor=mask.color,
+            edgecolor="none",
+            alpha=mask.alpha,
+            hatch=mask.hatch or None,
+            zorder=1,
+            gid=f"mask:{mask.name}",
+        )
+        # The hatch as contourf draws it: black at the fill's opacity.
+        patch.set_hatchcolor((0.0, 0.0, 0.0, mask.alpha))
+        # add_artist, not add_patch: as the level lines (no data-limit update).
+        ax.add_artist(patch)
+        for piece in region.boundary:
+            ax.add_artist(
+                PathPatch(
+                    _bezier_path(piece, closed=False),
+                    fill=False,
+                    edgecolor=mask.color,
+                    linewidth=MASK_EDGE_WIDTH,
+                    zorder=1.2,
+                    gid=f"mask-edge:{mask.name}",
+                )
+            )
 
 
 #: One legend entry: ``("line" | "patch", keyword arguments as sorted pairs)``, hashable so
@@ -473,9 +533,16 @@ def _legend_spec(nomo: Nomogram) -> tuple[_LegendEntry, ...]:
                 label=f"delay ±{tolerance:g} s: ejection within {tolerance:g} s of apogee",
             ),
         ]
-    for _mask, color, hatch, alpha, label in _flag_regions(nomo.surfaces):
-        entries.append(_entry("patch", facecolor=color, alpha=max(alpha, 0.3), hatch=hatch,
-                              label=label))
+    for mask, _region in _flag_regions(nomo):
+        entries.append(
+            _entry(
+                "patch",
+                facecolor=mask.color,
+                alpha=max(mask.alpha, 0.3),
+                hatch=mask.hatch,
+                label=mask.label,
+            )
+        )
     for best, color, label in _best_mass_curves(nomo):
         if len(best) > 1:
             entries.append(_entry("line", color=color, linestyle="-.", linewidth=1.6,
@@ -761,7 +828,7 @@ def _draw(nomo: Nomogram, fig: Figure, *, frame: bool = True, legend: bool = Tru
     if log_k:
         _k_axis(ax.yaxis)
 
-    _shade_flags(ax, s)
+    _shade_flags(ax, nomo)
     labels = _Labels(ax)
 
     # Delay bands, shaded in one pass from the coast-time grid: inside a band where the
