@@ -5,6 +5,7 @@ atomic, refusing writes. (The pages in a real browser: test_site_browser.py.)"""
 from __future__ import annotations
 
 import base64
+import html
 import json
 import re
 import subprocess
@@ -219,3 +220,53 @@ def test_cli_site(results_path: Path, tmp_path: Path) -> None:
     )
     assert bad.returncode == 1 and "none.mcap" in bad.stderr, bad.stderr
     assert not (tmp_path / "x").exists()
+
+
+def test_masks_are_the_records_regions(site: Path, results_path: Path) -> None:
+    """Each chart's masks are rocketgram.masks' regions of its record (loops and boundary
+    pieces, normalised control points within rounding), in the order of MASKS; L400W keeps
+    the cells of its rockets that sink back before burnout; the CSS takes the masks' colours
+    and opacities from the same table."""
+    from rocketgram.masks import MASKS, mask_regions
+
+    for record in rocketgram.open_results(results_path):
+        chart = _embedded(site / "motors" / f"AeroTech-{record.designation}.html", "rg-chart")
+        block = chart["surface"]
+        nomo = record.nomogram
+        assert block["heaviest_liftoff_mass_kg"] == nomo.heaviest_liftoff_mass_kg
+        assert [m["name"] for m in block["masks"]] == [m.name for m in MASKS]
+        assert [m["bit"] for m in block["masks"]] == [m.bit for m in MASKS]
+        regions = {r.mask.name: r for r in mask_regions(nomo)}
+        s = nomo.surfaces
+        m0, m1 = s.mass_kg[0], s.mass_kg[-1]
+        y0, y1 = np.log10(s.k_kg_m[0]), np.log10(s.k_kg_m[-1])
+        for got in block["masks"]:
+            assert got["traced"] is True
+            region = regions.get(got["name"])
+            if region is None:
+                assert got["loops"] == [] and got["boundary"] == [] and got["cells"] is False
+                continue
+            assert got["cells"] == (region.cells is not None)
+            for key, pieces in (("loops", region.loops), ("boundary", region.boundary)):
+                assert len(got[key]) == len(pieces)
+                for flat, c in zip(got[key], pieces):
+                    pts = np.concatenate([c[:1, 0], c[:, 1:].reshape(-1, 2)])
+                    xy = np.asarray(flat, dtype=float).reshape(-1, 2) / COORD_SCALE
+                    np.testing.assert_allclose(
+                        xy[:, 0] * (m1 - m0) + m0, pts[:, 0], atol=0.6 / COORD_SCALE * (m1 - m0)
+                    )
+                    np.testing.assert_allclose(
+                        xy[:, 1] * (y1 - y0) + y0,
+                        np.log10(pts[:, 1]),
+                        atol=0.6 / COORD_SCALE * (y1 - y0),
+                    )
+        if record.designation == "L400W":
+            nl = next(m for m in block["masks"] if m["name"] == "no_liftoff")
+            assert nl["cells"] is True and nl["loops"] == []
+    css = (site / "assets" / "rocketgram.css").read_text(encoding="utf-8")
+    for m in MASKS:
+        assert f"--mask-{m.css}: {m.color};" in css
+        assert f".mask.{m.css} {{ fill: var(--mask-{m.css}); fill-opacity: {m.alpha:g}; }}" in css
+    page = (site / "motors" / "AeroTech-J350W.html").read_text(encoding="utf-8")
+    for m in MASKS:
+        assert html.escape(m.label) in page

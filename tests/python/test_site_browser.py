@@ -242,6 +242,91 @@ def test_readout_within_stated_error(desktop: Any, site: Path, results: Any) -> 
     assert _errors(desktop) == []
 
 
+def _engine_flags(record: Any, m: float, k: float) -> int:
+    r = _flight(record, m, k)
+    flags = 0
+    if r.status != "apex":
+        flags |= rocketgram.FLAG_NO_LIFTOFF
+    if r.thrust_to_weight < 5.0:
+        flags |= rocketgram.FLAG_LOW_THRUST_TO_WEIGHT
+    if r.status == "apex" and r.max_mach > 0.8:
+        flags |= rocketgram.FLAG_HIGH_MACH
+    return flags
+
+
+@pytest.mark.parametrize("designation", ["J350W", "K185W", "L400W"])
+def test_masks_follow_the_engine(desktop: Any, site: Path, results: Any, designation: str) -> None:
+    """Points 0.3 % of the chart to either side of each traced mask boundary (a fifth of a
+    grid cell: the grid flags alone could not tell them apart): the page's readout flags and
+    its drawn mask paths (SVG isPointInFill) agree with the engine there; and inside L400W's
+    cells of rockets that sink back before burnout the readout says no liftoff."""
+    import numpy as np
+
+    from rocketgram.masks import mask_regions
+
+    record = results.find(designation)
+    nomo = record.nomogram
+    s = nomo.surfaces
+    lk0, lk1 = np.log10(s.k_kg_m[0]), np.log10(s.k_kg_m[-1])
+    m0, m1 = s.mass_kg[0], s.mass_kg[-1]
+
+    def unit(p: Any) -> Any:
+        return np.column_stack(
+            [(p[:, 0] - m0) / (m1 - m0), (np.log10(p[:, 1]) - lk0) / (lk1 - lk0)]
+        )
+
+    points: list[tuple[str, int, float, float]] = []
+    for region in mask_regions(nomo):
+        for piece in region.boundary:
+            u = unit(piece.reshape(-1, 2)).reshape(-1, 4, 2)
+            mid = 0.125 * (u[:, 0] + 3 * u[:, 1] + 3 * u[:, 2] + u[:, 3])
+            tangent = u[:, 3] + u[:, 2] - u[:, 1] - u[:, 0]
+            normal = np.column_stack([-tangent[:, 1], tangent[:, 0]])
+            normal /= np.hypot(normal[:, 0], normal[:, 1])[:, None]
+            for c, n in zip(mid[::3], normal[::3]):
+                for side in (1.0, -1.0):
+                    q = c + side * 0.003 * n
+                    if np.all((q > 0.005) & (q < 0.995)):
+                        m = m0 + q[0] * (m1 - m0)
+                        k = 10.0 ** (lk0 + q[1] * (lk1 - lk0))
+                        points.append((region.mask.name, region.mask.bit, m, k))
+    assert len(points) >= 10
+    _errors(desktop)
+    _open(desktop, _chart(site, f"AeroTech-{designation}"))
+    got = desktop.execute_script(
+        """
+        var f = RG.chart.frame(), s = RG.chart.surface;
+        return arguments[0].map(function (p) {
+          var paths = document.querySelectorAll('#chart path.mask[data-mask="' + p[0] + '"]');
+          var fill = false, pt = new DOMPoint(f.x(p[2]), f.y(p[3]));
+          paths.forEach(function (e) { fill = fill || e.isPointInFill(pt); });
+          return [RG.surface.readout(s, p[2], p[3]).flags, fill];
+        });
+        """,
+        points,
+    )
+    for (name, bit, m, k), (flags, fill) in zip(points, got):
+        want = bool(_engine_flags(record, m, k) & bit)
+        assert bool(flags & bit) == want, (name, m, k)
+        assert fill == want, (name, m, k)
+    if designation == "L400W":
+        cells = s.no_liftoff.copy()
+        inner = cells[1:-1, 1:-1] & cells[:-2, 1:-1] & cells[2:, 1:-1]
+        inner &= cells[1:-1, :-2] & cells[1:-1, 2:]
+        jj, ii = np.nonzero(inner)
+        assert len(jj) > 10
+        probe = [
+            [float(s.mass_kg[i + 1]), float(s.k_kg_m[j + 1])] for j, i in zip(jj[::7], ii[::7])
+        ]
+        flags = desktop.execute_script(
+            "return arguments[0].map(function (p) {"
+            " return RG.surface.readout(RG.chart.surface, p[0], p[1]).flags; });",
+            probe,
+        )
+        assert all(f & rocketgram.FLAG_NO_LIFTOFF for f in flags)
+    assert _errors(desktop) == []
+
+
 def _enter(driver: Any, mass: str, diameter: str, cd: str, units: str = "metric") -> None:
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import Select
@@ -300,9 +385,10 @@ def test_rocket_fills_the_guide_column(desktop: Any, site: Path, results: Any) -
         assert row["apogee"] == pytest.approx(ref.h_s, rel=BOUND_H)
         assert row["apex-time"] == pytest.approx(ref.t_s, abs=BOUND_T)
         assert row["ideal-delay"] == pytest.approx(ref.ideal_delay_s, abs=BOUND_T)
-        if ref.thrust_to_weight < 4.5:
+        # The flags come from the traced regions: right up to the boundary.
+        if ref.thrust_to_weight < 4.99:
             assert "T/W < 5" in row["text"]
-        elif ref.thrust_to_weight > 5.5:
+        elif ref.thrust_to_weight > 5.01:
             assert "T/W < 5" not in row["text"]
         checked += 1
     assert checked >= 3

@@ -20,13 +20,17 @@ Folder layout
     surfaces.js             every motor's surfaces, for the index's guide column:
                             RG.receiveSurfaces({...}) (loaded when a rocket is entered)
     motors/<slug>.html      one chart per motor; data: <script id="rg-chart"> (below)
-    assets/                 rocketgram.css (colours from rocketgram.plot), units.js,
+    assets/                 rocketgram.css (colours from rocketgram.plot and
+                            rocketgram.masks), units.js,
                             surface.js, rocket.js, index.js, chart.js
     rocketgram-site.json    marker with the format and version (write_site only replaces
                             an existing folder that has it)
 
-Data layout, version 1 (``"format": "rocketgram-site", "version": 1`` in every block below)
+Data layout, version 2 (``"format": "rocketgram-site", "version": 2`` in every block below)
 -------------------------------------------------------------------------------------------
+Version 2 added ``heaviest_liftoff_mass_kg`` and ``masks`` to ``SURFACE`` (version 1 drew the
+masks from the grid flags only).
+
 Units are SI throughout: kg, m, s, N, N·s, ``K`` in kg/m at the launch site.
 
 ``rg-catalog`` (index.html)::
@@ -46,7 +50,8 @@ order of ``motors``.
 ``SURFACE`` (one motor's surfaces on the record's grid)::
 
     {mass: AXIS, k: AXIS, density_kg_m3, burn_time_s, delays_s,
-     apogee_m: QUANT, apex_time_s: QUANT, flags: BASE64}
+     apogee_m: QUANT, apex_time_s: QUANT, flags: BASE64,
+     heaviest_liftoff_mass_kg, masks: [MASK, ...]}
 
 ``AXIS``: ``{lo, hi, n, scale}`` with ``scale`` ``"linear"`` or ``"log"``: ``n`` points
 evenly spaced in the chart coordinate (the value, or its log10) from ``lo`` to ``hi``.
@@ -57,6 +62,23 @@ over 65534, under 2e-5 of the largest value. ``flags``: base64 of ``n_k x n_m`` 
 the same order, the bits of ``rocketgram.FLAG_*`` (1 thrust-to-weight below 5, 2 Mach above
 0.8, 4 no liftoff). The coast time (ideal delay) is ``apex_time_s - burn_time_s``: the
 record's coast surface is exactly that (checked by tests/python/test_site.py).
+``heaviest_liftoff_mass_kg``: heavier rockets do not lift off (``null`` for a record without
+limit lines: results files of schema version 1).
+
+``MASK`` (one per entry of :data:`rocketgram.masks.MASKS`, in that order)::
+
+    {name, bit, class, hatch, traced, loops: [PIECE, ...], boundary: [PIECE, ...], cells}
+
+``name`` is the mask's (``"no_liftoff"``, ``"low_thrust_to_weight"``, ``"high_mach"``), ``bit``
+its flag bit, ``class`` its CSS class (colour ``--mask-<class>``), ``hatch`` the direction of
+its hatching in degrees (45, -45) or ``null``. ``traced``: the record has limit lines; then the
+region is the nonzero-winding interior of ``loops`` (closed pieces, flagged side on their left:
+the limit lines joined along the chart's border, see :func:`rocketgram.masks.mask_regions`),
+``boundary`` the limit-line pieces that bound it (drawn as lines), and ``cells`` says that the
+region also holds the grid points with the flag that are lighter than
+``heaviest_liftoff_mass_kg`` (rockets that sink back before burnout, known per grid point
+only). Without limit lines ``loops`` and ``boundary`` are empty and ``cells`` is true: the
+region is the flag's grid cells.
 
 ``rg-chart`` (motors/<slug>.html)::
 

@@ -20,8 +20,6 @@ from typing import Any
 import numpy as np
 
 from rocketgram._core import (
-    FLAG_HIGH_MACH,
-    FLAG_LOW_THRUST_TO_WEIGHT,
     FLAG_NO_LIFTOFF,
     LevelLine,
     NomogramRecord,
@@ -32,11 +30,12 @@ from rocketgram._core import (
     surface,
 )
 from rocketgram.exceptions import RocketgramError
+from rocketgram.masks import MASKS, mask_regions, traced
 from rocketgram.plot import APEX_TIME_COLOR, APOGEE_COLOR, DELAY_COLOR, DRAG_COLOR
 
 FORMAT = "rocketgram-site"
 #: Version of the data layout documented in :mod:`rocketgram.site`.
-VERSION = 1
+VERSION = 2
 #: Bézier control points and polylines are stored as ``round(coordinate * COORD_SCALE)``,
 #: the coordinate normalised to the plot (0 to 1 across each axis).
 COORD_SCALE = 10_000
@@ -49,13 +48,6 @@ NO_VALUE = 65_535
 #: Measured by benches/site_interpolation.py (numbers in benches/README.md); asserted by
 #: tests/python/test_site_browser.py::test_readout_within_stated_error.
 INTERPOLATION_BOUND = {"apogee_rel": 0.005, "apex_time_s": 0.05}
-
-#: The masked regions: flag bit, CSS class, colour, legend text (the PDF's shading).
-MASKS = (
-    (FLAG_NO_LIFTOFF, "no-liftoff", "#404040", "no liftoff: thrust never exceeds weight"),
-    (FLAG_LOW_THRUST_TO_WEIGHT, "low-tw", "#808080", "liftoff thrust/weight < 5: unsafe"),
-    (FLAG_HIGH_MACH, "high-mach", "#d08000", "Mach > 0.8: constant Cd not credible"),
-)
 
 MARKER = "rocketgram-site.json"
 ASSETS = ("rocketgram.css", "units.js", "surface.js", "rocket.js", "index.js", "chart.js")
@@ -221,6 +213,40 @@ def _refined(record: NomogramRecord) -> tuple[list[float], list[float], dict[str
     return engine_grid(record, node_runs(len(s.mass_kg)), node_runs(len(s.k_kg_m)))
 
 
+def _hatch_angle(hatch: str) -> int | None:
+    """The SVG hatch direction (degrees) of a matplotlib hatch: ``/`` 45, ``\\`` -45."""
+    if not hatch:
+        return None
+    return 45 if hatch[0] == "/" else -45
+
+
+def _masks_block(record: NomogramRecord) -> list[dict[str, Any]]:
+    """Every mask of :data:`rocketgram.masks.MASKS` with its region (see the data layout)."""
+    nomo = record.nomogram
+    frame = _Frame(record)
+    regions = {r.mask.name: r for r in mask_regions(nomo)} if traced(nomo) else None
+    out = []
+    for mask in MASKS:
+        entry: dict[str, Any] = {
+            "name": mask.name,
+            "bit": mask.bit,
+            "class": mask.css,
+            "hatch": _hatch_angle(mask.hatch),
+            "traced": regions is not None,
+            "loops": [],
+            "boundary": [],
+            # Old records: the flag's grid cells are the whole region.
+            "cells": regions is None,
+        }
+        region = None if regions is None else regions.get(mask.name)
+        if region is not None:
+            entry["loops"] = [frame.piece(loop) for loop in region.loops]
+            entry["boundary"] = [frame.piece(piece) for piece in region.boundary]
+            entry["cells"] = region.cells is not None
+        out.append(entry)
+    return out
+
+
 def _surface_block(record: NomogramRecord) -> dict[str, Any]:
     nomo = record.nomogram
     s = nomo.surfaces
@@ -240,6 +266,8 @@ def _surface_block(record: NomogramRecord) -> dict[str, Any]:
         "apogee_m": _quantise(v["apogee_m"], valid),
         "apex_time_s": _quantise(v["apex_time_s"], valid),
         "flags": base64.b64encode(np.ascontiguousarray(v["flags"]).tobytes()).decode("ascii"),
+        "heaviest_liftoff_mass_kg": nomo.heaviest_liftoff_mass_kg,
+        "masks": _masks_block(record),
     }
 
 
@@ -262,14 +290,18 @@ class _Frame:
         xy = xy[np.all(np.isfinite(xy), axis=1)]
         return [int(v) for v in xy.astype(np.int64).ravel()]
 
+    def piece(self, control: np.ndarray) -> list[int]:
+        """Cubic segments ``(n_seg, 4, 2)`` as a ``PIECE`` (flat control points)."""
+        points = np.concatenate([control[:1, 0], control[:, 1:].reshape(-1, 2)])
+        return self.ints(points[:, 0], points[:, 1])
+
     def line(self, line: LevelLine) -> dict[str, Any]:
         pieces = []
         for piece in line.pieces:
             control = np.asarray(piece.control, dtype=float)  # (n_seg, 4, 2)
             if len(control) == 0:
                 continue
-            points = np.concatenate([control[:1, 0], control[:, 1:].reshape(-1, 2)])
-            pieces.append(self.ints(points[:, 0], points[:, 1]))
+            pieces.append(self.piece(control))
         return {"target": line.target, "pieces": pieces}
 
 
@@ -385,15 +417,21 @@ def _atmosphere(temperature_offset_k: float, site_m: float) -> dict[str, list[fl
 
 
 def _css_colours() -> str:
-    """The colours of rocketgram.plot as CSS custom properties (one home: plot.py)."""
+    """The colours of rocketgram.plot and rocketgram.masks as CSS custom properties (one home:
+    those modules)."""
     lines = [
         f"  --apogee: {APOGEE_COLOR};",
         f"  --apex-time: {APEX_TIME_COLOR};",
         f"  --delay: {DELAY_COLOR};",
         f"  --drag: {DRAG_COLOR};",
     ]
-    lines += [f"  --mask-{css}: {colour};" for _, css, colour, _ in MASKS]
-    return ":root {\n" + "\n".join(lines) + "\n}\n"
+    lines += [f"  --mask-{m.css}: {m.color};" for m in MASKS]
+    rules = [
+        f".mask.{m.css} {{ fill: var(--mask-{m.css}); fill-opacity: {m.alpha:g}; }}\n"
+        f".mask-edge.{m.css} {{ stroke: var(--mask-{m.css}); }}\n"
+        for m in MASKS
+    ]
+    return ":root {\n" + "\n".join(lines) + "\n}\n" + "".join(rules)
 
 
 def _page(title: str, body: str, data_id: str, data: str, scripts: list[str], base: str) -> str:
@@ -419,8 +457,7 @@ def _page(title: str, body: str, data_id: str, data: str, scripts: list[str], ba
 
 def _legend_masks() -> str:
     return "".join(
-        f'<li><span class="swatch mask {css}"></span>{html.escape(text)}</li>'
-        for _, css, _, text in MASKS
+        f'<li><span class="swatch mask {m.css}"></span>{html.escape(m.label)}</li>' for m in MASKS
     )
 
 

@@ -3,7 +3,7 @@
  * Draws, as SVG at the figure's pixel size (so text stays legible on a phone), what the PDF
  * page shows (rocketgram/plot.py): the apogee and apex-time level lines from the records'
  * Bézier control points (affinely mapped to pixels, so the curves are exactly the record's),
- * the delay lines and bands, the masked regions, the best-mass curves, the K-axis helper
+ * the delay lines and bands, the masked regions (bounded by the traced limit lines), the best-mass curves, the K-axis helper
  * (body diameter and Cd to A·Cd, air density to K) and the thrust curve. Pointing at the chart
  * shows a crosshair and the readout of RG.surface at that (m, K); an entered rocket is marked.
  */
@@ -271,10 +271,6 @@
     return d.join("");
   }
 
-  function flagValue(bit) {
-    return function (i, j) { return (surface.flags[j * surface.nm + i] & bit) ? 1 : 0; };
-  }
-
   function delayMargin(i, j) {
     var n = j * surface.nm + i;
     if (surface.flags[n] & RG.surface.FLAG.noLiftoff) { return Infinity; }
@@ -289,10 +285,11 @@
 
   function defs(svg) {
     var d = el("defs", {}, svg);
-    [["low-tw", 45], ["high-mach", -45]].forEach(function (h) {
-      var p = el("pattern", { id: "hatch-" + h[0], patternUnits: "userSpaceOnUse", width: 7, height: 7,
-        patternTransform: "rotate(" + h[1] + ")" }, d);
-      el("line", { x1: 0, y1: 0, x2: 0, y2: 7, "class": "hatch " + h[0] }, p);
+    surface.masks.forEach(function (mk) {
+      if (mk.hatch === null) { return; }
+      var p = el("pattern", { id: "hatch-" + mk.cls, patternUnits: "userSpaceOnUse", width: 7, height: 7,
+        patternTransform: "rotate(" + mk.hatch + ")" }, d);
+      el("line", { x1: 0, y1: 0, x2: 0, y2: 7, "class": "hatch " + mk.cls }, p);
     });
     return d;
   }
@@ -345,12 +342,24 @@
     kl.setAttribute("transform", "translate(" + (narrow ? 12 : 14) + "," + r2(f.top + f.ph / 2) + ") rotate(-90)");
 
     var plot = el("g", { "clip-path": "url(#plot-clip)" }, svg);
-    // Masked regions and delay bands, from the grid.
-    RG_MASKS.forEach(function (mk) {
-      if (!surface.flags.some(function (v) { return v & mk.bit; })) { return; }
-      var d = regionPath(f, flagValue(mk.bit), function (v) { return v > 0.5; }, 0.5);
-      el("path", { d: d, "class": "mask " + mk.cls }, plot);
-      if (mk.hatch) { el("path", { d: d, "class": "mask-hatch", fill: "url(#hatch-" + mk.cls + ")" }, plot); }
+    // Masked regions (the traced loops, and the grid cells a region keeps), delay bands.
+    surface.masks.forEach(function (mk) {
+      var paths = [];
+      if (mk.cells) {
+        var value = function (i, j) { return RG.surface.cellFlag(surface, mk, i, j) ? 1 : 0; };
+        var cells = regionPath(f, value, function (v) { return v > 0.5; }, 0.5);
+        if (cells) { paths.push(cells); }
+      }
+      if (mk.loops.length) {
+        paths.push(mk.loops.map(function (loop) { return pieceGeometry(f, loop).d + "Z"; }).join(""));
+      }
+      paths.forEach(function (d) {
+        el("path", { d: d, "class": "mask " + mk.cls, "data-mask": mk.name }, plot);
+        if (mk.hatch !== null) { el("path", { d: d, "class": "mask-hatch", fill: "url(#hatch-" + mk.cls + ")" }, plot); }
+      });
+      mk.boundary.forEach(function (piece) {
+        el("path", { d: pieceGeometry(f, piece).d, "class": "mask-edge " + mk.cls, "data-mask": mk.name }, plot);
+      });
     });
     if (data.lines.delays.length) {
       el("path", { d: regionPath(f, delayMargin, function (v) { return v < 0; }, 0), "class": "band" }, plot);
@@ -402,12 +411,6 @@
     var hit = el("rect", { x: f.left, y: f.top, width: f.pw, height: f.ph, "class": "hit", id: "chart-hit" }, svg);
     return { f: f, svg: svg, rocketG: rocketG, cross: cross, ch: ch, hit: hit };
   }
-
-  var RG_MASKS = [
-    { bit: RG.surface.FLAG.noLiftoff, cls: "no-liftoff", hatch: false },
-    { bit: RG.surface.FLAG.lowThrustToWeight, cls: "low-tw", hatch: true },
-    { bit: RG.surface.FLAG.highMach, cls: "high-mach", hatch: true }
-  ];
 
   /* ---------- the K helper: body diameter and Cd to A·Cd, air density to K ---------- */
 

@@ -10,11 +10,20 @@
  * with a corner that does not fly has no reading. The error of exactly this code against the
  * engine is measured by benches/site_interpolation.py and asserted by
  * tests/python/test_site_browser.py.
+ *
+ * The masks a point lies in (readout.flags) come from the masked regions of the block
+ * (rocketgram.masks: the traced limit lines joined along the chart's border): a point is in a
+ * region where the winding number of its loops (each Bézier segment flattened to 16 chords,
+ * in the chart's unit square) is not zero, or, for a region that keeps grid cells (rockets
+ * that sink back before burnout; every region of a record without limit lines), where the
+ * bilinear interpolation of the flag's 0/1 grid exceeds 1/2 there.
  */
 (function (RG) {
   "use strict";
 
   var NO_VALUE = 65535;
+  var SCALE = 10000;  // rocketgram.site.COORD_SCALE
+  var CHORDS = 16;     // per Bézier segment, for the winding number
   var FLAG = { lowThrustToWeight: 1, highMach: 2, noLiftoff: 4 };
 
   function bytes(b64) {
@@ -44,6 +53,38 @@
     return axis.scale === "log" ? Math.pow(10, c) : c;
   }
 
+  /* A PIECE (flat control points, times SCALE) as a closed polygon in the unit square. */
+  function flatten(piece) {
+    var out = [];
+    for (var s = 2; s + 5 < piece.length; s += 6) {
+      var x0 = piece[s - 2], y0 = piece[s - 1], x1 = piece[s], y1 = piece[s + 1];
+      var x2 = piece[s + 2], y2 = piece[s + 3], x3 = piece[s + 4], y3 = piece[s + 5];
+      for (var q = 0; q < CHORDS; q++) {
+        var t = q / CHORDS, u = 1 - t;
+        var a = u * u * u, b = 3 * u * u * t, c = 3 * u * t * t, d = t * t * t;
+        out.push([(a * x0 + b * x1 + c * x2 + d * x3) / SCALE, (a * y0 + b * y1 + c * y2 + d * y3) / SCALE]);
+      }
+    }
+    return out;
+  }
+
+  /* The winding number of closed polygons around (x, y). */
+  function winding(polys, x, y) {
+    var w = 0;
+    polys.forEach(function (p) {
+      for (var i = 0; i < p.length; i++) {
+        var a = p[i], b = p[(i + 1) % p.length];
+        var cross = (b[0] - a[0]) * (y - a[1]) - (x - a[0]) * (b[1] - a[1]);
+        if (a[1] <= y) {
+          if (b[1] > y && cross > 0) { w++; }
+        } else if (b[1] <= y && cross < 0) {
+          w--;
+        }
+      }
+    });
+    return w;
+  }
+
   /* Decodes one motor's surface block (see the data layout). nm, nk: nodes per axis; the
    * nodes' positions px, py are in steps of the record's grid (0 to n - 1). */
   function load(block) {
@@ -64,7 +105,12 @@
       apexTime: decode(block.apex_time_s, nm * nk),
       flags: bytes(block.flags),
       burnTime: block.burn_time_s,
-      delays: block.delays_s
+      delays: block.delays_s,
+      heaviest: block.heaviest_liftoff_mass_kg,
+      masks: (block.masks || []).map(function (mk) {
+        return { name: mk.name, bit: mk.bit, cls: mk["class"], hatch: mk.hatch, traced: mk.traced,
+          cells: mk.cells, loops: mk.loops, boundary: mk.boundary, polys: mk.loops.map(flatten) };
+      })
     };
     s.dx = (s.x1 - s.x0) / (block.mass.n - 1);
     s.dy = (s.y1 - s.y0) / (block.k.n - 1);
@@ -138,6 +184,37 @@
     return out;
   }
 
+  /* The mass (kg) at node i of the mass axis. */
+  function nodeMass(s, i) {
+    return s.mass.lo + s.px[i] / (s.mass.n - 1) * (s.mass.hi - s.mass.lo);
+  }
+
+  /* Whether a mask's grid cells hold the node (i, j): the flag is set there and, for a traced
+   * region, the node is lighter than the heaviest liftoff mass (heavier ones are in the
+   * region's loops). */
+  function cellFlag(s, mk, i, j) {
+    if (!(s.flags[j * s.nm + i] & mk.bit)) { return false; }
+    return !mk.traced || s.heaviest === null || nodeMass(s, i) < s.heaviest;
+  }
+
+  /* The flag bits of the masked regions that hold (m, K); (i, j, tu, tv) locate it in the
+   * node grid (see flagsAt). */
+  function maskFlags(s, m, k, i, j, tu, tv) {
+    if (!s.masks.length) { return flagsAt(s, i, j, tu, tv); }
+    var x = (coord(s.mass, m) - s.x0) / (s.x1 - s.x0), y = (coord(s.k, k) - s.y0) / (s.y1 - s.y0);
+    var out = 0;
+    s.masks.forEach(function (mk) {
+      var on = mk.polys.length > 0 && winding(mk.polys, x, y) !== 0;
+      if (!on && mk.cells) {
+        var f = function (ii, jj) { return cellFlag(s, mk, ii, jj) ? 1 : 0; };
+        on = (1 - tu) * (1 - tv) * f(i, j) + tu * (1 - tv) * f(i + 1, j) +
+          (1 - tu) * tv * f(i, j + 1) + tu * tv * f(i + 1, j + 1) > 0.5;
+      }
+      if (on) { out |= mk.bit; }
+    });
+    return out;
+  }
+
   /* The sold delay nearest to an ideal delay (s), or null for a motor sold without one. */
   function nearestDelay(delays, ideal) {
     var best = null;
@@ -165,7 +242,7 @@
     var i = cellOf(s.px, u), j = cellOf(s.py, v);
     var tu = Math.min(Math.max((u - s.px[i]) / (s.px[i + 1] - s.px[i]), 0), 1);
     var tv = Math.min(Math.max((v - s.py[j]) / (s.py[j + 1] - s.py[j]), 0), 1);
-    r.flags = flagsAt(s, i, j, tu, tv);
+    r.flags = maskFlags(s, m, k, i, j, tu, tv);
     if (!(flies(s, i, j) && flies(s, i + 1, j) && flies(s, i, j + 1) && flies(s, i + 1, j + 1))) {
       r.status = "no_reading";
       return r;
@@ -209,6 +286,8 @@
     readoutMany: readoutMany,
     coord: coord,
     uncoord: uncoord,
+    cellFlag: cellFlag,
+    winding: winding,
     nearestDelay: nearestDelay
   };
 })(window.RG = window.RG || {});
