@@ -488,8 +488,10 @@ def _shade_flags(ax: Axes, nomo: Nomogram) -> None:
             zorder=1,
             gid=f"mask:{mask.name}",
         )
-        # The hatch as contourf draws it: black at the fill's opacity.
-        patch.set_hatchcolor((0.0, 0.0, 0.0, mask.alpha))
+        # The hatch as contourf draws it: black at the fill's opacity (matplotlib before 3.10
+        # has no per-patch hatch colour: its rcParams hatch colour is used there).
+        if hasattr(patch, "set_hatchcolor"):
+            patch.set_hatchcolor((0.0, 0.0, 0.0, mask.alpha))
         # add_artist, not add_patch: as the level lines (no data-limit update).
         ax.add_artist(patch)
         for piece in region.boundary:
