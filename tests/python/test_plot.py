@@ -94,10 +94,11 @@ def test_level_labels_do_not_overlap(catalog: rocketgram.Catalog, name: str) -> 
         if a.intersects_path(b, filled=True)
     ]
     assert not overlaps
-    # Each shaded region is explained (L400W also has a region where it does not lift off).
+    # Each shaded region is explained (L400W also has a region where it reaches no apex: its
+    # rockets sink back before burnout).
     legend = " ".join(t.get_text() for lg in fig.legends for t in lg.get_texts())
     s = nomo.surfaces
-    assert ("no liftoff" in legend) == bool(s.no_liftoff.any())
+    assert ("no apex" in legend) == bool(s.no_liftoff.any())
     assert ("thrust/weight" in legend) == bool(s.low_thrust_to_weight.any())
     panel = fig.axes[0].get_window_extent()
     xs = [c[0] for _, _, c in boxes]
