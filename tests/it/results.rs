@@ -803,7 +803,8 @@ impl rocketgram_cli::Host for Recorder {
 }
 
 /// With a PDF, `nomograms` computes the results file (kept as --results), then hands the
-/// host the `render` of it with the page options, and fails when the drawing fails.
+/// host the `render` of it with the page options (the rocket file and units too) and the
+/// global `--catalog`, and fails when the drawing fails.
 #[test]
 fn cli_nomograms_to_pdf_computes_the_results_file_then_hands_over_render() {
     use clap::Parser;
@@ -833,6 +834,10 @@ fn cli_nomograms_to_pdf_computes_the_results_file_then_hands_over_render() {
         "--dpi",
         "99",
         "--no-progress",
+        "--rocket",
+        "my.toml",
+        "--units",
+        "imperial",
     ];
     for status in [Exit::Success, Exit::Failure] {
         let mut host = Recorder {
@@ -863,6 +868,9 @@ fn cli_nomograms_to_pdf_computes_the_results_file_then_hands_over_render() {
                 "dpi": 99,
                 "jobs": null,
                 "no_progress": true,
+                "rocket": "my.toml",
+                "units": "imperial",
+                "catalog": catalog_dir.to_str().unwrap(),
             })
         );
         assert!(
@@ -892,6 +900,14 @@ fn cli_nomograms_to_pdf_computes_the_results_file_then_hands_over_render() {
             pdf.to_str().unwrap(),
             "--results",
             pdf.to_str().unwrap(),
+        ],
+        vec![
+            "--motor",
+            "J350W",
+            "-o",
+            mcap.to_str().unwrap(),
+            "--rocket",
+            "my.toml",
         ],
     ] {
         let mut argv = vec!["rocketgram", "nomograms"];

@@ -115,11 +115,11 @@ pub fn run_with(cli: Cli, out: &mut dyn Write, host: &mut dyn Host) -> anyhow::R
         Command::Guide(args) => commands::guide::run(&args, catalog, out),
         Command::Render(args) => {
             out.flush()?;
-            commands::draw::draw(host, "render", &args)
+            commands::draw::draw(host, "render", &args, catalog)
         }
         Command::Site(args) => {
             out.flush()?;
-            commands::draw::draw(host, "site", &args)
+            commands::draw::draw(host, "site", &args, catalog)
         }
     }
 }

@@ -4,14 +4,17 @@
 //! [`NEEDS_PYTHON`](crate::host::NEEDS_PYTHON)).
 //!
 //! A drawing command's arguments reach Python as a JSON object of the clap argument ids
-//! (`#[derive(Serialize)]`, flattened groups included), so a new one is its `Args` struct here,
+//! (`#[derive(Serialize)]`, flattened groups included) with the global `--catalog` as `catalog`
+//! (`null` when not given), so a new one is its `Args` struct here,
 //! a `Command` variant dispatched with [`draw`], and a function registered in `rocketgram.cli`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
+use rocketgram_io::units::UnitSystem;
 use serde::Serialize;
 
+use super::setup::named;
 use crate::host::{Drawing, Exit, Host};
 
 /// How pages are drawn: the options of every command that draws them.
@@ -30,6 +33,14 @@ pub struct PageArgs {
     /// No progress bars on stderr
     #[arg(long)]
     pub no_progress: bool,
+    /// A rocket.toml: each motor page marks the rocket's point with its flight, and a guide
+    /// page in front lists the motors of the file that fit it (the motors are looked up in
+    /// the catalogue, --catalog)
+    #[arg(long, value_name = "FILE")]
+    pub rocket: Option<PathBuf>,
+    /// Units of the chart labels, the readout and the tables
+    #[arg(long, value_name = "SYSTEM", value_parser = named::<UnitSystem>(), default_value = "metric")]
+    pub units: UnitSystem,
 }
 
 /// Arguments of `rocketgram render`.
@@ -74,7 +85,16 @@ pub struct SiteArgs {
     pub title: Option<String>,
 }
 
-/// Hands a drawing command to the host.
+/// A drawing command's arguments with the global `--catalog` (`catalog`: `null` when not
+/// given), for the pages that look motors up (`--rocket`).
+#[derive(Debug, Serialize)]
+struct WithCatalog<'a, T: Serialize> {
+    #[serde(flatten)]
+    args: &'a T,
+    catalog: Option<&'a Path>,
+}
+
+/// Hands a drawing command to the host, with the global `--catalog` as `catalog`.
 ///
 /// # Errors
 /// The host cannot draw, or its drawing fails.
@@ -82,6 +102,7 @@ pub fn draw(
     host: &mut dyn Host,
     command: &'static str,
     args: &impl Serialize,
+    catalog: Option<&Path>,
 ) -> anyhow::Result<Exit> {
-    host.draw(&Drawing::new(command, args)?)
+    host.draw(&Drawing::new(command, &WithCatalog { args, catalog })?)
 }

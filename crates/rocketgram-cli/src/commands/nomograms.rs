@@ -87,10 +87,14 @@ impl NomogramsArgs {
     /// `--results` equal to the PDF, or page options without a PDF.
     fn results_file(&self) -> anyhow::Result<PathBuf> {
         if !self.pdf() {
-            if self.results.is_some() || self.pages.png.is_some() || self.pages.jobs.is_some() {
+            if self.results.is_some()
+                || self.pages.png.is_some()
+                || self.pages.jobs.is_some()
+                || self.pages.rocket.is_some()
+            {
                 anyhow::bail!(
-                    "--results, --png and --jobs go with --out FILE.pdf; --out {} is the results \
-                     file itself",
+                    "--results, --png, --jobs and --rocket go with --out FILE.pdf; --out {} is the \
+                     results file itself",
                     self.out.display()
                 );
             }
@@ -214,7 +218,7 @@ pub fn run(
         manufacturer: None,
         pages: args.pages.clone(),
     };
-    Ok(exit.and(draw(host, "render", &render)?))
+    Ok(exit.and(draw(host, "render", &render, catalog_dir)?))
 }
 
 /// Computes the nomograms into `results` and prints the summary: the exit status (1 when a
