@@ -10,7 +10,8 @@ install this package.
 
 A drawing command gets the arguments clap parsed, as an ``argparse.Namespace`` with the
 clap argument ids as attributes (snake_case: ``results``, ``out``, ``motors``, ``png``,
-``dpi``, ``jobs``, ``no_progress``...; paths as ``str``, values in SI units), and returns its
+``dpi``, ``jobs``, ``no_progress``, ``rocket``, ``units``...; paths as ``str``, values in SI
+units), and the global ``--catalog`` as ``catalog`` (None when not given), and returns its
 exit status. Adding one, as ``site`` was added:
 
 1. in ``crates/rocketgram-cli/src/commands/draw.rs``, a ``SiteArgs`` struct
@@ -65,6 +66,11 @@ def run_render(args: argparse.Namespace) -> int:
     file (all, or ``--motor``/``--manufacturer``) into one PDF and optionally PNGs."""
     from rocketgram.render import render_pdf
 
+    rocket = catalog = None
+    if getattr(args, "rocket", None) is not None:
+        # The rocket file first: its mistakes are the user's to fix before any drawing.
+        rocket = _core.Rocket.from_toml(args.rocket)
+        catalog = _core.Catalog.open(getattr(args, "catalog", None))
     results = _core.open_results(args.results)
     records = results.select(args.motors, manufacturer=args.manufacturer)
     if not records:
@@ -78,12 +84,22 @@ def run_render(args: argparse.Namespace) -> int:
         dpi=args.dpi,
         source=args.results,
         workers=args.jobs or os.cpu_count() or 1,
+        rocket=rocket,
+        units=getattr(args, "units", "metric"),
+        catalog=catalog,
     )
     pngs = f", {len(report.pngs)} PNGs in {args.png}" if args.png else ""
+    guide = f"{report.guide_pages} guide, " if report.guide_pages else ""
+    motors = report.pages - report.contents_pages - report.guide_pages
     print(
-        f"wrote {report.pdf} ({report.pages} pages: {report.contents_pages} contents, "
-        f"{report.pages - report.contents_pages} motors{pngs}) in {report.seconds:.1f} s"
+        f"wrote {report.pdf} ({report.pages} pages: {guide}{report.contents_pages} contents, "
+        f"{motors} motors{pngs}) in {report.seconds:.1f} s"
     )
+    if rocket is not None:
+        print(
+            f"{len(report.fitting)} of {motors} motors fit the rocket"
+            + (f": {', '.join(report.fitting)}" if report.fitting else "")
+        )
     for f in results.failures:
         print(f"not in the file (failed in the run): {f.designation} ({f.manufacturer}): {f.error}")
     return 0

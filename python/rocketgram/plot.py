@@ -11,28 +11,40 @@ functions never call ``plt.show()``; they return the Figure (or Axes) to save or
 from __future__ import annotations
 
 import functools
+import itertools
 import math
-from collections.abc import Hashable, Iterator, Sequence
+from collections.abc import Hashable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
 from rocketgram._core import standard_density
+from rocketgram.units import Units, units
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from rocketgram._core import FlightResult, LevelLine, Motor, Nomogram, Surfaces
+    from rocketgram._core import (
+        FlightResult,
+        GuideEntry,
+        LevelLine,
+        Motor,
+        Nomogram,
+        Rocket,
+        Surfaces,
+    )
 
-__all__ = ["flight", "nomogram", "level_line_path"]
+__all__ = ["RocketPoint", "flight", "level_line_path", "nomogram", "rocket_point"]
 
 #: Colours of the chart: apogee lines green, apex-time lines red (as in the paper).
 APOGEE_COLOR = "#1a8a2e"
 APEX_TIME_COLOR = "#c8102e"
 DELAY_COLOR = "#1f4e9c"
 DRAG_COLOR = "#555555"
+ROCKET_COLOR = "#000000"
 
 
 def level_line_path(line: LevelLine) -> list[Any]:
@@ -78,28 +90,181 @@ def _format_value(v: float) -> str:
     return f"{v:g}"
 
 
-def _mass(kg: float) -> str:
-    """A motor mass in g below 1 kg, else in kg."""
-    return f"{kg * 1e3:.0f} g" if kg < 1.0 else f"{kg:.3f} kg"
-
-
 def _motor_title(motor: Motor) -> str:
     return f"{motor.manufacturer} {motor.designation}"
 
 
-def _motor_data(motor: Motor, nomo: Nomogram) -> str:
+def _motor_data(motor: Motor, nomo: Nomogram, u: Units) -> str:
     """The second title line: the motor's data and how the chart was computed (plain text:
     mathtext parsing of a new string per page is the slowest part of a catalogue PDF)."""
     delays = f"delays {motor.delays_text}"
     return (
         f"class {motor.impulse_class},  total impulse {motor.total_impulse_ns:.1f} N·s,  "
         f"average thrust {motor.average_thrust_n:.1f} N,  burn time {motor.burn_time_s:.2f} s,  "
-        f"propellant {_mass(motor.propellant_mass_kg)},  "
-        f"loaded {_mass(motor.loaded_mass_kg)},  "
-        f"diameter {motor.diameter_m * 1e3:.0f} mm,  {delays}\n"
-        f"site altitude {nomo.site_altitude_m:.0f} m,  air density "
+        f"propellant {u.small_mass_text(motor.propellant_mass_kg)},  "
+        f"loaded {u.small_mass_text(motor.loaded_mass_kg)},  "
+        f"diameter {u.diameter_text(motor.diameter_m)},  {delays}\n"
+        f"site altitude {u.height_text(nomo.site_altitude_m)},  air density "
         f"{nomo.site_density_kg_m3:.4f} kg/m³,  model {nomo.model}"
     )
+
+
+@dataclass(frozen=True)
+class RocketPoint:
+    """A rocket on one motor's chart: where it sits and what the engine says it does.
+
+    The position is the rocket's liftoff mass (dry mass plus the motor's loaded mass) and its
+    ``K = rho A Cd`` at the chart's site density; the flight is one :func:`rocketgram.flight`
+    with the chart's site and model (the same numbers ``rocketgram flight`` prints for that
+    rocket, ``tests/python/test_chart_rocket.py``). Plain values, so it can be handed to the
+    processes that draw a catalogue PDF.
+    """
+
+    #: The rocket's name, if it has one.
+    name: str | None
+    #: Liftoff mass, kg, and its range from the dry-mass uncertainty (None without one).
+    mass_kg: float
+    mass_range_kg: tuple[float, float] | None
+    #: ``K`` at the site, kg/m, and its range from the ``Cd`` uncertainty (None without one).
+    k_kg_m: float
+    k_range_kg_m: tuple[float, float] | None
+    #: The (low-Mach) ``Cd``, its uncertainty (absolute), whether a ``Cd(Mach)`` table is flown.
+    cd: float
+    cd_uncertainty: float
+    cd_table: bool
+    #: The flight: ``"apex"``, ``"no_liftoff"`` or ``"sinks_before_burnout"``.
+    flight_status: str
+    apogee_m: float
+    apogee_range_m: tuple[float, float] | None
+    apex_time_s: float
+    ideal_delay_s: float
+    #: The listed delay nearest the ideal one, and ``"sold"``/``"drilled"``/``"listed"``
+    #: (``"listed"`` when which is which is not known).
+    nearest_delay_s: float | None
+    nearest_kind: str
+    #: The sold (as-shipped) delays where the guide knows them, else None.
+    sold_delays_s: tuple[float, ...] | None
+    #: The guide's :attr:`~rocketgram.GuideEntry.delay_origin` (``"listed"``,
+    #: ``"listed_with_drilled"``, ``"drilled_here"``), None without a guide entry.
+    delay_origin: str | None
+    #: The guide's status (``"ok"`` or its concerns) where a guide entry was given, else the
+    #: engine's warnings joined (``"ok"`` without any).
+    status: str
+
+
+def _flight_settings(settings: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The flight keywords of a record's :meth:`~rocketgram.NomogramRecord.nomogram_kwargs`
+    (gravity, density override, steps): the settings the chart was computed with."""
+    keys = ("g0", "gravity", "rho", "steps", "segment_steps")
+    return {k: settings[k] for k in keys if settings and settings.get(k) is not None}
+
+
+def rocket_point(
+    nomo: Nomogram,
+    rocket: Rocket,
+    *,
+    entry: GuideEntry | None = None,
+    settings: Mapping[str, Any] | None = None,
+) -> RocketPoint:
+    """The rocket on the chart of ``nomo``: its position and one engine flight.
+
+    Parameters
+    ----------
+    nomo : Nomogram
+        The chart (its motor, site altitude, temperature offset and model are flown).
+    rocket : Rocket
+        The rocket (:class:`rocketgram.Rocket`, e.g. ``Rocket.from_toml("rocket.toml")``).
+    entry : GuideEntry, optional
+        The guide's entry of this motor and rocket: gives the sold/drilled delays and the
+        status (``render --rocket`` passes it).
+    settings : mapping, optional
+        The record's ``nomogram_kwargs()``: gravity, density and step settings of the chart.
+    """
+    from rocketgram._core import flight as engine_flight
+
+    motor = nomo.motor
+    mass = rocket.liftoff_mass_kg(motor.loaded_mass_kg)
+    rho = nomo.site_density_kg_m3
+    table = rocket.drag_table
+    f = engine_flight(
+        motor,
+        mass=mass,
+        diameter=rocket.diameter_m,
+        cd=None if table is not None else rocket.cd,
+        cd_table=table,
+        site_altitude=nomo.site_altitude_m,
+        model=nomo.model,
+        temperature_offset=nomo.temperature_offset_k,
+        cd_uncertainty=rocket.cd_uncertainty or None,
+        mass_uncertainty=rocket.dry_mass_uncertainty_kg or None,
+        **_flight_settings(settings),
+    )
+    du = rocket.dry_mass_uncertainty_kg
+    nearest_kind = "listed"
+    nearest = f.nearest_delay_s
+    sold: tuple[float, ...] | None = None
+    origin: str | None = None
+    status = status_text(";".join(w for w, _ in f.warnings)) or "ok"
+    if entry is not None:
+        status = status_text(entry.status)
+        origin = entry.delay_origin
+        if entry.sold_delays_s is not None:
+            sold = tuple(entry.sold_delays_s)
+        if entry.nearest_delay is not None:
+            nearest, _, nearest_kind = entry.nearest_delay
+    apogee_range = f.apogee_range_m
+    return RocketPoint(
+        name=rocket.name,
+        mass_kg=mass,
+        mass_range_kg=(mass - du, mass + du) if du > 0 else None,
+        k_kg_m=rocket.k_kg_m(rho),
+        k_range_kg_m=rocket.k_range_kg_m(rho) if rocket.cd_uncertainty > 0 else None,
+        cd=rocket.cd,
+        cd_uncertainty=rocket.cd_uncertainty,
+        cd_table=table is not None,
+        flight_status=f.status,
+        apogee_m=f.h_s,
+        apogee_range_m=(apogee_range[0], apogee_range[1]) if apogee_range else None,
+        apex_time_s=f.t_s,
+        ideal_delay_s=f.ideal_delay_s,
+        nearest_delay_s=nearest,
+        nearest_kind=nearest_kind,
+        sold_delays_s=sold,
+        delay_origin=origin,
+        status=status,
+    )
+
+
+def status_text(status: str) -> str:
+    """A guide status for reading (``"low_thrust_to_weight;slow_off_rail"`` is
+    ``"low thrust to weight, slow off rail"``)."""
+    return status.replace("_", " ").replace(";", ", ")
+
+
+def _readout(point: RocketPoint, u: Units) -> str:
+    """The text beside the rocket's marker."""
+    name = point.name or "the rocket"
+    cd = f"Cd {point.cd:.3g}" + (f" ± {point.cd_uncertainty:.2g}" if point.cd_uncertainty else "")
+    if point.cd_table:
+        cd += " (low Mach; Cd(Mach) table flown)"
+    lines = [
+        f"{name}: {u.mass_text(point.mass_kg)} at liftoff, K {point.k_kg_m:.4g} kg/m, {cd}"
+    ]
+    if point.flight_status != "apex":
+        lines.append(f"no flight: {point.flight_status.replace('_', ' ')}")
+        return "\n".join(lines)
+    apogee = f"apogee {u.height_text(point.apogee_m)}"
+    if point.apogee_range_m is not None:
+        lo, hi = point.apogee_range_m
+        apogee += f" ({u.h(lo):.0f} to {u.h(hi):.0f})"
+    lines.append(f"{apogee},  time to apogee {point.apex_time_s:.1f} s")
+    delay = f"ideal delay {point.ideal_delay_s:.1f} s"
+    if point.nearest_delay_s is not None:
+        kind = "" if point.nearest_kind == "listed" else f" {point.nearest_kind}"
+        delay += f",  nearest{kind} {point.nearest_delay_s:g} s"
+    lines.append(delay)
+    lines.append(f"status: {point.status}")
+    return "\n".join(lines)
 
 
 #: Label font size, pt: legible on an A4 print.
@@ -379,6 +544,139 @@ class _Labels:
             )
 
 
+#: Opacity of the delay bands' shading.
+_BAND_ALPHA = 0.07
+
+
+def _shaded_delays(nomo: Nomogram, point: RocketPoint | None) -> frozenset[float]:
+    """The delays whose bands are shaded.
+
+    With a rocket that reaches apogee: its candidate delays, those whose band holds its ideal
+    delay (ejection within the tolerance of apogee), else the nearest one. Without: every
+    delay when the bands are apart; when neighbouring bands touch or overlap (AeroTech's
+    drilled delays 2 s apart with ±1 s bands tile the chart), every other delay, so that each
+    shaded stripe is one delay's band.
+    """
+    delays = sorted(d.delay_s for d in nomo.delay_lines)
+    if not delays:
+        return frozenset()
+    tol = {d.delay_s: d.tolerance_s for d in nomo.delay_lines}
+    if point is not None and point.flight_status == "apex":
+        ideal = point.ideal_delay_s
+        near = [d for d in delays if abs(d - ideal) <= tol[d]]
+        return frozenset(near or [min(delays, key=lambda d: abs(d - ideal))])
+    if _bands_touch(nomo):
+        return frozenset(delays[::2])
+    return frozenset(delays)
+
+
+def _bands_touch(nomo: Nomogram) -> bool:
+    """Whether two neighbouring delays' bands touch or overlap."""
+    lines = sorted(nomo.delay_lines, key=lambda d: d.delay_s)
+    return any(
+        b.delay_s - a.delay_s <= a.tolerance_s + b.tolerance_s + 1e-9
+        for a, b in itertools.pairwise(lines)
+    )
+
+
+def _mark_rocket(ax: Axes, point: RocketPoint, u: Units, labels: _Labels) -> None:
+    """The rocket's marker, its ``K`` segment (``Cd`` uncertainty) or box (with a dry-mass
+    uncertainty), and the readout beside it; all obstacles for the level labels."""
+    from matplotlib.patches import Rectangle
+
+    m, k = point.mass_kg, point.k_kg_m
+    k_lo, k_hi = point.k_range_kg_m or (k, k)
+    if point.mass_range_kg is not None:
+        m_lo, m_hi = point.mass_range_kg
+        ax.add_artist(
+            Rectangle(
+                (m_lo, k_lo), m_hi - m_lo, k_hi - k_lo, fill=False, edgecolor=ROCKET_COLOR,
+                linewidth=1.0, zorder=7, gid="rocket:box",
+            )
+        )
+        corners = np.array([[m_lo, k_lo], [m_hi, k_lo], [m_hi, k_hi], [m_lo, k_hi], [m_lo, k_lo]])
+        labels.curve(ax.transData.transform(corners), 3.0)
+    if point.k_range_kg_m is not None:
+        ax.plot([m, m], [k_lo, k_hi], color=ROCKET_COLOR, linewidth=2.0, zorder=7,
+                solid_capstyle="butt", gid="rocket:cd_range")
+        for kk in (k_lo, k_hi):
+            ax.plot([m], [kk], marker="_", markersize=9, color=ROCKET_COLOR, zorder=7)
+        labels.curve(ax.transData.transform(np.array([[m, k_lo], [m, k_hi]])), 3.0)
+    ax.plot([m], [k], marker="o", markersize=7, markerfacecolor="white",
+            markeredgecolor=ROCKET_COLOR, markeredgewidth=1.6, zorder=8, gid="rocket:point")
+    text = _readout(point, u)
+    (x_lo, x_hi), (y_lo, y_hi) = ax.get_xlim(), ax.get_ylim()
+    bbox = ax.get_window_extent()
+    box_style = {"boxstyle": "round,pad=0.3", "fc": "white", "ec": ROCKET_COLOR, "lw": 0.6,
+                 "alpha": 0.92}
+    if not (x_lo <= m <= x_hi and y_lo <= k <= y_hi):
+        # Off the chart: the readout in the panel's upper right corner, saying so.
+        text += "\n(the rocket lies outside this chart)"
+        px, py = bbox.x1 - 6, bbox.y1 - 6
+        right, up = False, False
+        off = (0.0, 0.0)
+        ax.annotate(
+            text, (1.0, 1.0), xytext=(-6, -6), xycoords="axes fraction",
+            textcoords="offset points", fontsize=7, color=ROCKET_COLOR, ha="right", va="top",
+            multialignment="left", zorder=9, bbox=box_style, gid="rocket:readout",
+        )
+    else:
+        # The readout goes into the quarter of the panel opposite the marker, near it.
+        px, py = ax.transData.transform((m, k))
+        right = px < bbox.x0 + 0.5 * bbox.width
+        up = py < bbox.y0 + 0.5 * bbox.height
+        off = (14 if right else -14, 14 if up else -14)
+        ax.annotate(
+            text, (m, k), xytext=off, textcoords="offset points", fontsize=7,
+            color=ROCKET_COLOR, ha="left" if right else "right", va="bottom" if up else "top",
+            multialignment="left", zorder=9, bbox=box_style,
+            arrowprops={"arrowstyle": "-", "color": ROCKET_COLOR, "lw": 0.6},
+            gid="rocket:readout", annotation_clip=False,
+        )
+    # Keep the level labels off the readout box: mark its cells as taken.
+    widths = [_text_size_pt(line, 7.0) for line in text.splitlines()]
+    w = (max(wd for wd, _ in widths) + 8) * labels.px_per_pt
+    h = (len(widths) * 7.0 * 1.2 + 8) * labels.px_per_pt
+    x0 = px + off[0] * labels.px_per_pt - (0 if right else w)
+    y0 = py + off[1] * labels.px_per_pt - (0 if up else h)
+    xs = np.linspace(x0, x0 + w, max(int(w / labels.CELL) + 2, 2))
+    ys = np.linspace(y0, y0 + h, max(int(h / labels.CELL) + 2, 2))
+    gx, gy = np.meshgrid(xs, ys)
+    i, j, ok = labels._cells(np.stack([gx.ravel(), gy.ravel()], axis=-1))
+    labels.taken[j[ok], i[ok]] = True
+
+
+def _scaled_axis(axis: Any, factor: float) -> None:
+    """Round ticks in another unit on an axis whose data are SI (``shown = si * factor``):
+    the data and the level lines' control points stay exact."""
+    from matplotlib.ticker import FuncFormatter, Locator, MaxNLocator
+
+    inner = MaxNLocator(nbins="auto", steps=[1, 2, 2.5, 5, 10])
+
+    class Scaled(Locator):
+        def __call__(self) -> Any:
+            assert self.axis is not None
+            lo, hi = self.axis.get_view_interval()
+            return self.tick_values(lo, hi)
+
+        def tick_values(self, vmin: float, vmax: float) -> Any:
+            inner.set_axis(self.axis)
+            return np.asarray(inner.tick_values(vmin * factor, vmax * factor)) / factor
+
+    axis.set_major_locator(Scaled())
+    axis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v * factor:.6g}"))
+
+
+def _default_axis(axis: Any) -> None:
+    """matplotlib's default ticks on a linear axis (a reused figure may hold scaled ones)."""
+    from matplotlib.ticker import AutoLocator, ScalarFormatter
+
+    if not isinstance(axis.get_major_locator(), AutoLocator):
+        axis.set_major_locator(AutoLocator())
+        axis.set_major_formatter(ScalarFormatter())
+
+
+
 def _draw_lines(
     ax: Axes,
     lines: Sequence[LevelLine],
@@ -454,25 +752,51 @@ def _entry(kind: str, **kw: Any) -> _LegendEntry:
     return (kind, tuple(sorted(kw.items())))
 
 
-def _legend_spec(nomo: Nomogram) -> tuple[_LegendEntry, ...]:
-    """The legend of a nomogram: the line families, the delay lines and their band (if the
-    motor has delays), each shaded region present, the best-mass curves present."""
+def _legend_spec(
+    nomo: Nomogram, point: RocketPoint | None = None, unit_system: str = "metric"
+) -> tuple[_LegendEntry, ...]:
+    """The legend of a nomogram: the line families, the delay lines and their bands (if the
+    motor has delays; which bands are shaded, :func:`_shaded_delays`), each shaded region
+    present, the best-mass curves present, the rocket's marker."""
+    u = units(unit_system)
     entries = [
-        _entry("line", color=APOGEE_COLOR, label="apogee above the site (m)"),
+        _entry("line", color=APOGEE_COLOR, label=f"apogee above the site ({u.height[1]})"),
         _entry("line", color=APEX_TIME_COLOR, label="time to apogee from ignition (s)"),
     ]
     if nomo.delay_lines:
         tolerance = nomo.delay_lines[0].tolerance_s
-        entries += [
-            _entry(
-                "line", color=DELAY_COLOR, linestyle="--",
-                label="sold delay: ejection exactly at apogee",
-            ),
+        sold = point.sold_delays_s if point is not None else None
+        drilled = sold is not None and any(d.delay_s not in sold for d in nomo.delay_lines)
+        origin = point.delay_origin if point is not None else None
+        if sold is not None:
+            what = "sold delay"
+        elif origin == "listed":
+            what = "delay (all sold)"
+        elif origin is not None:
+            what = "delay, sold or drilled (not known)"
+        else:
+            what = "listed delay (may be drilled)"
+        entries.append(
+            _entry("line", color=DELAY_COLOR, linestyle="--",
+                   label=f"{what}: ejection at apogee")
+        )
+        if drilled:
+            entries.append(
+                _entry("line", color=DELAY_COLOR, linestyle="-.", linewidth=0.9,
+                       label="drilled delay (AeroTech's drilling tool)")
+            )
+        if point is not None and point.flight_status == "apex":
+            which = "the rocket's candidate delays"
+        elif _bands_touch(nomo):
+            which = "every other delay"
+        else:
+            which = "each delay"
+        entries.append(
             _entry(
                 "patch", facecolor=DELAY_COLOR, alpha=0.2, edgecolor=DELAY_COLOR, linestyle=":",
-                label=f"delay ±{tolerance:g} s: ejection within {tolerance:g} s of apogee",
-            ),
-        ]
+                label=f"±{tolerance:g} s band (ejection near apogee): {which}",
+            )
+        )
     for _mask, color, hatch, alpha, label in _flag_regions(nomo.surfaces):
         entries.append(_entry("patch", facecolor=color, alpha=max(alpha, 0.3), hatch=hatch,
                               label=label))
@@ -480,6 +804,13 @@ def _legend_spec(nomo: Nomogram) -> tuple[_LegendEntry, ...]:
         if len(best) > 1:
             entries.append(_entry("line", color=color, linestyle="-.", linewidth=1.6,
                                   label=label))
+    if point is not None:
+        seg = " (bar: K over Cd ±)" if point.k_range_kg_m is not None else ""
+        entries.append(
+            _entry("line", color=ROCKET_COLOR, marker="o", markerfacecolor="white",
+                   linestyle="-" if seg else "none", linewidth=2.0,
+                   label=f"the rocket on this motor{seg}")
+        )
     return tuple(entries)
 
 
@@ -572,9 +903,11 @@ class _Frame(NamedTuple):
     site_altitude_m: float
     site_density_kg_m3: float
     temperature_offset_k: float
+    #: ``"metric"`` or ``"imperial"``: the diameter and altitude axes' units.
+    units: str = "metric"
 
 
-def _frame(nomo: Nomogram) -> _Frame:
+def _frame(nomo: Nomogram, unit_system: str = "metric") -> _Frame:
     s = nomo.surfaces
     k = s.k_kg_m
     return _Frame(
@@ -585,13 +918,19 @@ def _frame(nomo: Nomogram) -> _Frame:
         site_altitude_m=float(nomo.site_altitude_m),
         site_density_kg_m3=float(nomo.site_density_kg_m3),
         temperature_offset_k=float(nomo.temperature_offset_k),
+        units=unit_system,
     )
 
 
-def _stamp_keys(nomo: Nomogram) -> dict[str, Hashable]:
+def _stamp_keys(
+    nomo: Nomogram, point: RocketPoint | None = None, unit_system: str = "metric"
+) -> dict[str, Hashable]:
     """The keys of a nomogram page's fixed layers (:func:`_layer`): ``"frame"`` and
     ``"legend"``. Pages with equal keys have identical such layers."""
-    return {"frame": _frame(nomo), "legend": _legend_spec(nomo)}
+    return {
+        "frame": _frame(nomo, unit_system),
+        "legend": _legend_spec(nomo, point, unit_system),
+    }
 
 
 def _drag_panels(ax_d: Axes, ax_rho: Axes, ax_atm: Axes, frame: _Frame) -> None:
@@ -605,13 +944,17 @@ def _drag_panels(ax_d: Axes, ax_rho: Axes, ax_atm: Axes, frame: _Frame) -> None:
     # A Cd levels whose K at any density of the panel lies in the chart.
     acw_levels = _round_levels(k_lo / rho_hi, k_hi / rho_lo, 9)
     label_box = {"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none"}
+    u = units(frame.units)
+    # Diameters on the shown unit's axis (mm or in); altitudes in km or thousands of ft.
+    d_factor, d_unit = u.diameter
+    h_factor, h_unit = (u.height[0] / 1e3, "1000 ft") if u.imperial else (1e-3, "km")
 
     # Diameter over Cd: curves A Cd = const.
     cw = np.linspace(0.2, 1.2, 200)
-    d_motor_mm = frame.diameter_m * 1e3
-    d_lo, d_hi = 0.8 * d_motor_mm, 4.5 * d_motor_mm
+    d_motor = frame.diameter_m * d_factor
+    d_lo, d_hi = 0.8 * d_motor, 4.5 * d_motor
     for n, acw in enumerate(acw_levels):
-        d_mm = np.sqrt(4.0 * acw / (math.pi * cw)) * 1e3
+        d_mm = np.sqrt(4.0 * acw / (math.pi * cw)) * d_factor
         ax_d.plot(cw, d_mm, color=DRAG_COLOR, linewidth=0.8)
         inside = np.nonzero((d_mm > d_lo * 1.04) & (d_mm < d_hi * 0.96) & (cw < 1.15))[0]
         if len(inside):
@@ -624,7 +967,7 @@ def _drag_panels(ax_d: Axes, ax_rho: Axes, ax_atm: Axes, frame: _Frame) -> None:
     ax_d.set_xlim(0.2, 1.2)
     ax_d.set_ylim(d_lo, d_hi)
     ax_d.set_xlabel("drag coefficient Cd")
-    ax_d.set_ylabel("body diameter d (mm)")
+    ax_d.set_ylabel(f"body diameter d ({d_unit})")
     _panel_title(ax_d, "A·Cd in cm², A = π d²/4")
     ax_d.xaxis.set_label_coords(0.5, -0.046)
     ax_d.yaxis.set_label_coords(-0.2, 0.5)
@@ -654,22 +997,22 @@ def _drag_panels(ax_d: Axes, ax_rho: Axes, ax_atm: Axes, frame: _Frame) -> None:
     h_top = max(4000.0, site_altitude_m + 1500.0)
     h = np.linspace(0.0, h_top, 120)
     rho_h = standard_density(h, temperature_offset=frame.temperature_offset_k)
-    ax_atm.plot(rho_h, h / 1e3, color=DRAG_COLOR, linewidth=1.0)
+    ax_atm.plot(rho_h, h * h_factor, color=DRAG_COLOR, linewidth=1.0)
     ax_atm.plot(
         [rho_lo, rho_site, rho_site],
-        [site_altitude_m / 1e3, site_altitude_m / 1e3, 0.0],
+        [site_altitude_m * h_factor, site_altitude_m * h_factor, 0.0],
         color=DELAY_COLOR,
         linestyle="--",
         linewidth=0.9,
     )
     ax_atm.text(
-        rho_site - 0.01, site_altitude_m / 1e3 + 0.04 * h_top / 1e3,
-        f"site {site_altitude_m:.0f} m: ρ = {rho_site:.3f}",
+        rho_site - 0.01, (site_altitude_m + 0.04 * h_top) * h_factor,
+        f"site {u.height_text(site_altitude_m)}: ρ = {rho_site:.3f}",
         fontsize=6.5, color=DELAY_COLOR, ha="right", va="bottom",
     )
     ax_atm.set_xlim(rho_lo, rho_hi)
-    ax_atm.set_ylim(0.0, h_top / 1e3)
-    ax_atm.set_ylabel("site altitude (km)", fontsize=8)
+    ax_atm.set_ylim(0.0, h_top * h_factor)
+    ax_atm.set_ylabel(f"site altitude ({h_unit})", fontsize=8)
     _panel_title(ax_atm, "U.S. Standard Atmosphere 1976")
     ax_atm.yaxis.set_label_coords(-0.115, 0.5)
     ax_atm.tick_params(labelbottom=False, labelsize=7)
@@ -708,7 +1051,14 @@ def _panels(fig: Figure) -> tuple[Axes, Axes, Axes, Axes]:
     return made
 
 
-def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
+def nomogram(
+    nomo: Nomogram,
+    *,
+    fig: Figure | None = None,
+    rocket: Rocket | RocketPoint | None = None,
+    units: str = "metric",
+    guide: GuideEntry | None = None,
+) -> Figure:
     """Draws the nomogram of one motor (the paper's figure 1) on an A4-landscape figure.
 
     Left: the rocket diameter over ``Cd`` gives ``A Cd``; the density panel (with the
@@ -725,6 +1075,17 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
         From :func:`rocketgram.nomogram` or a record of :func:`rocketgram.open_results`.
     fig : matplotlib.figure.Figure, optional
         Drawn into (cleared first); default a new 11.69 x 8.27 in figure.
+    rocket : Rocket or RocketPoint, optional
+        Marks the rocket's point (liftoff mass with this motor, ``K`` from its diameter and
+        ``Cd``), the ``Cd`` uncertainty as a segment of ``K`` (a box with a dry-mass
+        uncertainty), and a readout of its flight (:func:`rocket_point`); only the delay
+        bands of its candidate delays are shaded.
+    units : {"metric", "imperial"}, default "metric"
+        Imperial: masses in lb (motor masses in oz), heights in ft (the level lines stay at
+        their values, labelled in ft), diameters in in. ``K`` stays in kg/m in both: it is
+        the drag parameter of the results file and of ``--k``, read only between panels.
+    guide : GuideEntry, optional
+        With ``rocket``: the guide's entry of this motor, for sold/drilled delays and status.
 
     Returns
     -------
@@ -735,10 +1096,23 @@ def nomogram(nomo: Nomogram, *, fig: Figure | None = None) -> Figure:
         import matplotlib.pyplot as plt
 
         fig = plt.figure(figsize=(11.69, 8.27))
-    return _draw(nomo, fig)
+    point: RocketPoint | None
+    if rocket is None or isinstance(rocket, RocketPoint):
+        point = rocket
+    else:
+        point = rocket_point(nomo, rocket, entry=guide)
+    return _draw(nomo, fig, point=point, unit_system=units)
 
 
-def _draw(nomo: Nomogram, fig: Figure, *, frame: bool = True, legend: bool = True) -> Figure:
+def _draw(
+    nomo: Nomogram,
+    fig: Figure,
+    *,
+    frame: bool = True,
+    legend: bool = True,
+    point: RocketPoint | None = None,
+    unit_system: str = "metric",
+) -> Figure:
     """:func:`nomogram` on ``fig``; with ``frame=False`` or ``legend=False`` those layers
     (:func:`_layer`) keep what the figure last held instead of this nomogram's (a catalogue
     PDF draws each distinct one once and stamps it under the pages). Either is redrawn only
@@ -748,7 +1122,8 @@ def _draw(nomo: Nomogram, fig: Figure, *, frame: bool = True, legend: bool = Tru
     _empty(ax)
     for artist in list(fig.texts):
         artist.remove()
-    keys = _stamp_keys(nomo)
+    u = units(unit_system)
+    keys = _stamp_keys(nomo, point, unit_system)
     fig._rocketgram_stamps = keys  # type: ignore[attr-defined]
     s = nomo.surfaces
     motor = nomo.motor
@@ -765,32 +1140,40 @@ def _draw(nomo: Nomogram, fig: Figure, *, frame: bool = True, legend: bool = Tru
     labels = _Labels(ax)
 
     # Delay bands, shaded in one pass from the coast-time grid: inside a band where the
-    # distance to the nearest delay is below its tolerance (bands may overlap).
-    if nomo.delay_lines:
+    # distance to the nearest shaded delay is below its tolerance (bands may overlap).
+    shaded = _shaded_delays(nomo, point)
+    if shaded:
         coast = np.where(s.no_liftoff, np.nan, s.coast_time_s)
         margin = np.min(
-            [np.abs(coast - d.delay_s) - d.tolerance_s for d in nomo.delay_lines], axis=0
+            [np.abs(coast - d.delay_s) - d.tolerance_s for d in nomo.delay_lines
+             if d.delay_s in shaded],
+            axis=0,
         )
         if np.nanmin(margin) < 0:
             ax.contourf(
                 mass, k, margin, levels=[np.nanmin(margin) - 1.0, 0.0],
-                colors=[DELAY_COLOR], alpha=0.06, zorder=2,
+                colors=[DELAY_COLOR], alpha=_BAND_ALPHA, zorder=2,
             )
+    sold = point.sold_delays_s if point is not None else None
     for d in nomo.delay_lines:
-        _draw_lines(
-            ax, [d.early_edge, d.late_edge], color=DELAY_COLOR, labels=labels,
-            linewidth=0.5, linestyle=":", weight=0.3,
-        )
+        drilled = sold is not None and d.delay_s not in sold
+        if d.delay_s in shaded:
+            _draw_lines(
+                ax, [d.early_edge, d.late_edge], color=DELAY_COLOR, labels=labels,
+                linewidth=0.5, linestyle=":", weight=0.3,
+            )
         _draw_lines(
             ax, [d.center], color=DELAY_COLOR, labels=labels,
-            text=lambda ln: f"delay {_format_value(ln.target)} s", linewidth=1.4,
-            linestyle="--",
+            text=(lambda ln: f"{_format_value(ln.target)} s drilled") if drilled
+            else (lambda ln: f"delay {_format_value(ln.target)} s"),
+            linewidth=0.9 if drilled else 1.4,
+            linestyle="-." if drilled else "--",
         )
 
     # Plain "500 m" / "12 s" labels: colour and unit say which family (see the legend).
     _draw_lines(
         ax, nomo.apogee_lines, color=APOGEE_COLOR, labels=labels,
-        text=lambda ln: f"{_format_value(ln.target)} m",
+        text=lambda ln: u.level_text(ln.target),
     )
     _draw_lines(
         ax, nomo.apex_time_lines, color=APEX_TIME_COLOR, labels=labels,
@@ -801,6 +1184,8 @@ def _draw(nomo: Nomogram, fig: Figure, *, frame: bool = True, legend: bool = Tru
         if len(best) > 1:
             ax.plot(best.mass_kg, best.k_kg_m, color=color, linestyle="-.", linewidth=1.6)
             labels.curve(ax.transData.transform(np.column_stack([best.mass_kg, best.k_kg_m])))
+    if point is not None:
+        _mark_rocket(ax, point, u, labels)
     labels.place_all()
 
     if legend and fig._rocketgram_legend != keys["legend"]:  # type: ignore[attr-defined]
@@ -809,7 +1194,11 @@ def _draw(nomo: Nomogram, fig: Figure, *, frame: bool = True, legend: bool = Tru
         _legend(fig, keys["legend"])  # type: ignore[arg-type]
         fig._rocketgram_legend = keys["legend"]  # type: ignore[attr-defined]
 
-    ax.set_xlabel("liftoff mass m with the loaded motor (kg)")
+    ax.set_xlabel(f"liftoff mass m with the loaded motor ({u.mass[1]})")
+    if u.imperial:
+        _scaled_axis(ax.xaxis, u.mass[0])
+    else:
+        _default_axis(ax.xaxis)
     ax.tick_params(labelleft=False, left=True, right=True, labelright=True, labelsize=7.5)
     ax.yaxis.set_label_position("right")
     ax.set_ylabel("K = ρ·A·Cd at the site (kg/m)")
@@ -837,9 +1226,13 @@ def _draw(nomo: Nomogram, fig: Figure, *, frame: bool = True, legend: bool = Tru
         for child in list(ax.child_axes):
             child.remove()
         top = ax.secondary_xaxis("top", functions=(to_m0, to_m))
-        top.set_xlabel("burnt-out mass m₀ = m − mₚ (kg), mₚ = propellant", fontsize=8)
         top.tick_params(labelsize=7)
         fig._rocketgram_top = top  # type: ignore[attr-defined]
+    top.set_xlabel(f"burnt-out mass m₀ = m − mₚ ({u.mass[1]}), mₚ = propellant", fontsize=8)
+    if u.imperial:
+        _scaled_axis(top.xaxis, u.mass[0])
+    else:
+        _default_axis(top.xaxis)
 
     if frame and fig._rocketgram_frame != keys["frame"]:  # type: ignore[attr-defined]
         for a in (ax_rho, ax_d, ax_atm):
@@ -848,7 +1241,7 @@ def _draw(nomo: Nomogram, fig: Figure, *, frame: bool = True, legend: bool = Tru
         fig._rocketgram_frame = keys["frame"]  # type: ignore[attr-defined]
 
     fig.text(0.06, 0.958, _motor_title(motor), fontsize=14, weight="bold", va="baseline")
-    fig.text(0.06, 0.945, _motor_data(motor, nomo), fontsize=8.5, va="top", linespacing=1.45)
+    fig.text(0.06, 0.945, _motor_data(motor, nomo, u), fontsize=8.5, va="top", linespacing=1.45)
     return fig
 
 

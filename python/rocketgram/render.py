@@ -43,9 +43,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
 from rocketgram._core import Nomogram, NomogramRecord, open_results
+from rocketgram.units import Units
+from rocketgram.units import units as units_of
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
+
+    from rocketgram._core import Catalog, GuideEntry, Rocket
+    from rocketgram.plot import RocketPoint
 
 __all__ = ["RenderReport", "png_name", "render_pdf"]
 
@@ -69,7 +74,7 @@ class RenderReport:
 
     #: The PDF.
     pdf: Path
-    #: Pages in it: contents pages plus one per motor.
+    #: Pages in it: guide pages, contents pages, one per motor.
     pages: int
     #: Contents pages at the front.
     contents_pages: int
@@ -77,6 +82,11 @@ class RenderReport:
     pngs: tuple[Path, ...]
     #: Wall time, s.
     seconds: float
+    #: Guide pages at the front (with a rocket), before the contents.
+    guide_pages: int = 0
+    #: The motors the guide page lists (those that fit the rocket), ``"manufacturer
+    #: designation"``, in the page's order.
+    fitting: tuple[str, ...] = ()
 
 
 class _Progress:
@@ -223,6 +233,9 @@ def render_pdf(
     title: str | None = None,
     source: str | os.PathLike[str] | None = None,
     workers: int = 1,
+    rocket: Rocket | None = None,
+    units: str = "metric",
+    catalog: Catalog | None = None,
 ) -> RenderReport:
     """Writes the nomograms into one PDF: contents page(s), then one A4 page per motor.
 
@@ -251,6 +264,15 @@ def render_pdf(
         beside this one (for at least :data:`MIN_PAGES_PER_PROCESS` pages each).
     workers : int, default 1
         Processes drawing motor pages, this one included (see ``source``).
+    rocket : Rocket, optional
+        Marks the rocket on every motor page (:func:`rocketgram.plot.rocket_point`). With
+        ``catalog``, the guide (:func:`rocketgram.guide`, at each chart's site and model)
+        decides which motors fit, their sold/drilled delays and status, and a guide page in
+        front lists the motors of ``records`` that fit.
+    units : {"metric", "imperial"}, default "metric"
+        Units of the pages (see :func:`rocketgram.plot.nomogram`).
+    catalog : Catalog, optional
+        The catalogue the records' motors are looked up in for the guide (with ``rocket``).
 
     Returns
     -------
@@ -278,14 +300,23 @@ def render_pdf(
     nomos = [_nomogram_of(r) for r in items]
     if not nomos:
         raise ValueError("render_pdf: no records to render")
+    u = units_of(units)
+    points: list[RocketPoint | None] = [None] * len(nomos)
+    guide_rows: list[tuple[str, ...]] = []
+    fitting: list[str] = []
+    if rocket is not None:
+        points, guide_rows, fitting = _rocket_pages(items, nomos, rocket, catalog, u)
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     png_path = Path(png_dir) if png_dir is not None else None
     if png_path is not None:
         png_path.mkdir(parents=True, exist_ok=True)
 
+    n_guide = math.ceil(len(guide_rows) / GUIDE_ROWS) if rocket is not None else 0
+    n_guide = max(n_guide, 1) if rocket is not None else 0
     n_contents = math.ceil(len(nomos) / CONTENTS_ROWS)
-    first_page = n_contents + 1
+    first_page = n_guide + n_contents + 1
+    guide_rows = [(str(first_page + int(r[0])), *r[1:]) for r in guide_rows]
     rows = [_contents_row(first_page + i, n) for i, n in enumerate(nomos)]
     if title is None:
         makers = sorted({n.motor.manufacturer for n in nomos})
@@ -303,14 +334,25 @@ def render_pdf(
     pngs: list[Path] = []
 
     def contents(pdf: Any) -> None:
-        """Draws the contents pages into ``pdf`` (a ``PdfPages`` or a :class:`_Pdf`)."""
-        for c in range(n_contents):
-            chunk = rows[c * CONTENTS_ROWS : (c + 1) * CONTENTS_ROWS]
-            _contents_page(fig, chunk, c + 1, n_contents, title)
+        """Draws the guide and contents pages into ``pdf`` (a ``PdfPages`` or a
+        :class:`_Pdf`)."""
+
+        def save() -> None:
             if isinstance(pdf, _Pdf):
                 pdf.page(fig)
             else:
                 pdf.savefig(fig)
+
+        for g in range(n_guide):
+            chunk = guide_rows[g * GUIDE_ROWS : (g + 1) * GUIDE_ROWS]
+            assert rocket is not None
+            _guide_page(fig, chunk, g + 1, n_guide, rocket, u, catalog is not None,
+                        len(nomos))
+            save()
+        for c in range(n_contents):
+            chunk = rows[c * CONTENTS_ROWS : (c + 1) * CONTENTS_ROWS]
+            _contents_page(fig, chunk, c + 1, n_contents, title)
+            save()
 
     try:
         with _pdf_settings():
@@ -320,7 +362,7 @@ def render_pdf(
                     helpers = max(0, min(workers, len(nomos) // MIN_PAGES_PER_PROCESS) - 1)
                 indices = [r.index if isinstance(r, NomogramRecord) else i
                            for i, r in enumerate(items)]
-                jobs = _plan(nomos, indices, first_page, png_path)
+                jobs = _plan(nomos, indices, first_page, png_path, points, u.name)
                 pngs = _stamped_pdf(
                     nomos, jobs, contents, fig, Path(temp_name), title, png_path, dpi, bar,
                     Path(source) if source is not None and helpers else None, helpers,
@@ -331,7 +373,7 @@ def render_pdf(
                 ) as pdf:
                     contents(pdf)
                     for i, nomo in enumerate(nomos):
-                        plot.nomogram(nomo, fig=fig)
+                        plot.nomogram(nomo, fig=fig, rocket=points[i], units=u.name)
                         pdf.savefig(fig)
                         if png_path is not None:
                             out = png_path / png_name(first_page + i, nomo)
@@ -350,11 +392,198 @@ def render_pdf(
         bar.close()
     return RenderReport(
         pdf=target,
-        pages=n_contents + len(nomos),
+        pages=n_guide + n_contents + len(nomos),
         contents_pages=n_contents,
         pngs=tuple(pngs),
         seconds=time.monotonic() - started,
+        guide_pages=n_guide,
+        fitting=tuple(fitting),
     )
+
+
+#: Rows of the guide table per page.
+GUIDE_ROWS = 34
+
+def _rocket_pages(
+    items: Sequence[NomogramRecord | Nomogram],
+    nomos: Sequence[Nomogram],
+    rocket: Rocket,
+    catalog: Catalog | None,
+    u: Units,
+) -> tuple[list[RocketPoint | None], list[tuple[str, ...]], list[str]]:
+    """The rocket's point on every motor page, the guide page's rows and the fitting motors.
+
+    With a catalogue, the guide runs once per distinct site, temperature offset and model of
+    the charts, over every catalogue motor that fits the rocket (the guide's own fit rule);
+    the records' motors found among its entries fit, in the guide's order (lowest apogee
+    first). A record without an entry gets its point from a plain flight, marked as not
+    fitting. Without a catalogue every point is a plain flight and the guide page says so.
+    """
+    import dataclasses
+
+    from rocketgram import plot
+    from rocketgram._core import guide
+    from rocketgram.exceptions import MotorLookupError
+
+    entries: dict[tuple[Any, ...], dict[tuple[str, str], GuideEntry]] = {}
+    order: dict[tuple[Any, ...], list[GuideEntry]] = {}
+    if catalog is not None:
+        for nomo in nomos:
+            key = (nomo.site_altitude_m, nomo.temperature_offset_k, nomo.model)
+            if key in entries:
+                continue
+            try:
+                result = guide(
+                    catalog, rocket, site_altitude=nomo.site_altitude_m,
+                    temperature_offset=nomo.temperature_offset_k, model=nomo.model,
+                )
+            except MotorLookupError:  # no catalogue motor fits the rocket at all
+                result = None
+            found = result.entries if result is not None else []
+            order[key] = found
+            entries[key] = {(e.manufacturer, e.designation): e for e in found}
+    points: list[RocketPoint | None] = []
+    fit_pages: dict[tuple[str, str], int] = {}
+    for i, (item, nomo) in enumerate(zip(items, nomos)):
+        key = (nomo.site_altitude_m, nomo.temperature_offset_k, nomo.model)
+        m = nomo.motor
+        entry = entries.get(key, {}).get((m.manufacturer, m.designation))
+        settings = item.nomogram_kwargs() if isinstance(item, NomogramRecord) else None
+        point = plot.rocket_point(nomo, rocket, entry=entry, settings=settings)
+        if catalog is not None and entry is None:
+            point = dataclasses.replace(
+                point, status="does not fit the rocket's motor mount"
+            )
+        points.append(point)
+        if entry is not None:
+            fit_pages.setdefault((m.manufacturer, m.designation), i)
+    rows: list[tuple[str, ...]] = []
+    fitting: list[str] = []
+    seen: set[tuple[str, str]] = set()
+    for found in order.values():
+        for e in found:
+            ident = (e.manufacturer, e.designation)
+            if ident not in fit_pages or ident in seen:
+                continue
+            seen.add(ident)
+            fitting.append(f"{e.manufacturer} {e.designation}")
+            rows.append(_guide_row(fit_pages[ident], e, u))
+    return points, rows, fitting
+
+
+def _guide_row(index: int, e: GuideEntry, u: Units) -> tuple[str, ...]:
+    """One motor of the guide page; ``index`` is its place among the motor pages (the page
+    number is filled in when the pages are counted)."""
+    from rocketgram import plot
+
+    nearest = "-"
+    if e.nearest_delay is not None:
+        d, _, kind = e.nearest_delay
+        nearest = f"{d:g}" + (f" {kind}" if kind != "listed" else "")
+    elif e.plugged:
+        nearest = "plugged"
+
+    def num(v: float | None, fmt: str) -> str:
+        return "-" if v is None else format(v, fmt)
+
+    return (
+        str(index),
+        e.manufacturer,
+        e.designation,
+        "-" if e.apogee_m is None else f"{u.h(e.apogee_m):.0f}",
+        num(e.apex_time_s, ".1f"),
+        num(e.ideal_delay_s, ".1f"),
+        nearest,
+        f"{e.liftoff_mass_kg * u.mass[0]:.2f}",
+        num(e.thrust_to_weight, ".1f"),
+        "-" if e.rail_exit_velocity_m_s is None else f"{u.h(e.rail_exit_velocity_m_s):.0f}",
+        plot.status_text(e.status),
+    )
+
+
+def _guide_page(
+    fig: Figure,
+    rows: Sequence[tuple[str, ...]],
+    page: int,
+    pages: int,
+    rocket: Rocket,
+    u: Units,
+    guided: bool,
+    motors: int,
+) -> None:
+    """One page of the guide table: the rocket, then the motors of the file that fit it."""
+    from rocketgram import plot
+
+    fig.clear()
+    name = rocket.name or "the rocket"
+    fig.text(0.06, 0.93, f"Motor guide: {name}", fontsize=15, weight="bold")
+    fig.text(0.94, 0.93, f"guide {page}/{pages}", fontsize=9, ha="right", color="#555555")
+    cd = f"Cd {rocket.cd:.3g}" + (f" ± {rocket.cd_uncertainty:.2g}" if rocket.cd_uncertainty
+                                  else "")
+    if rocket.drag_table is not None:
+        cd = "Cd(Mach) table, low-Mach " + cd
+    dry = f"dry mass {u.mass_text(rocket.dry_mass_kg)}"
+    if rocket.dry_mass_uncertainty_kg:
+        dry += f" ± {u.small_mass_text(rocket.dry_mass_uncertainty_kg)}"
+    limit = rocket.max_motor_length_m
+    fig.text(
+        0.06, 0.905,
+        f"{dry},  body diameter {u.diameter_text(rocket.diameter_m)},  {cd},  motor mount "
+        f"{u.diameter_text(rocket.mount_diameter_m)}"
+        + (f" (motors up to {u.diameter_text(limit)} long)" if limit else "")
+        + f",  rail {u.h(rocket.rail_length_m):.1f} {u.height[1]}",
+        fontsize=9,
+    )
+    if not guided:
+        fig.text(0.06, 0.85, "No catalogue given: which motors fit, and their status, are not "
+                 "known; each motor page shows the rocket's flight.", fontsize=10)
+        return
+    fig.text(
+        0.06, 0.885,
+        f"{len(rows) if pages == 1 else 'these'} of the {motors} motors in this file fit "
+        "(the guide's order: lowest apogee first); each motor's page marks the rocket.",
+        fontsize=8.5, color="#555555",
+    )
+    if not rows:
+        fig.text(0.06, 0.83, "No motor of this file fits the rocket's motor mount.",
+                 fontsize=10)
+        return
+    h, speed = u.height[1], "ft/s" if u.imperial else "m/s"
+    columns = [
+        (0.06, "left", "page"),
+        (0.095, "left", "manufacturer"),
+        (0.20, "left", "motor"),
+        (0.34, "right", f"apogee ({h})"),
+        (0.41, "right", "to apogee"),
+        (0.49, "right", "ideal delay"),
+        (0.51, "left", "nearest delay"),
+        (0.665, "right", f"liftoff ({u.mass[1]})"),
+        (0.71, "right", "T/W"),
+        (0.80, "right", f"off rail ({speed})"),
+        (0.815, "left", "status"),
+    ]
+    top, step = 0.845, 0.0205
+    for x, ha, head in columns:
+        fig.text(x, top, head, fontsize=8, weight="bold", ha=ha)
+    fig.add_artist(_hline(fig, top - 0.007))
+    fig.text(
+        0.06, 0.045,
+        "times in s: to apogee from ignition; ideal delay = apogee time − burnout time; nearest "
+        "of the motor's delays (sold or drilled where the guide knows); liftoff mass with the "
+        "motor; T/W at liftoff",
+        fontsize=7.5, color="#555555",
+    )
+    for i, row in enumerate(rows):
+        y = top - (i + 1) * step - 0.004
+        if i % 2 == 1:
+            fig.add_artist(_band(fig, y, step))
+        for (x, ha, _), cell in zip(columns[:-1], row[:-1]):
+            fig.text(x, y, cell, fontsize=8, ha=ha, va="center")
+        # The status to the page's right margin: a long one in a smaller font.
+        room = (0.985 - columns[-1][0]) * A4_LANDSCAPE[0] * 72.0
+        wide, _ = plot._text_size_pt(row[-1], 7.0)
+        size = 7.0 if wide <= room else max(7.0 * room / wide, 4.5)
+        fig.text(columns[-1][0], y, row[-1], fontsize=size, ha="left", va="center")
 
 
 def _have_pypdf() -> bool:
@@ -381,10 +610,18 @@ class _Job:
     stamps: tuple[int, ...]
     new_stamps: tuple[tuple[int, str], ...]
     png: str | None
+    #: The rocket on this page, if any, and the units of the page.
+    point: RocketPoint | None = None
+    units: str = "metric"
 
 
 def _plan(
-    nomos: Sequence[Nomogram], indices: Sequence[int], first_page: int, png_dir: Path | None
+    nomos: Sequence[Nomogram],
+    indices: Sequence[int],
+    first_page: int,
+    png_dir: Path | None,
+    points: Sequence[RocketPoint | None] | None = None,
+    unit_system: str = "metric",
 ) -> list[_Job]:
     """The motor pages as jobs: each distinct fixed layer (:func:`rocketgram.plot._layer`,
     keyed by :func:`rocketgram.plot._stamp_keys`) gets one stamp, drawn with the first
@@ -394,7 +631,8 @@ def _plan(
     ids: dict[tuple[str, Any], int] = {}
     jobs = []
     for pos, (nomo, index) in enumerate(zip(nomos, indices)):
-        keys = plot._stamp_keys(nomo)
+        point = points[pos] if points is not None else None
+        keys = plot._stamp_keys(nomo, point, unit_system)
         stamps = []
         new = []
         for layer in plot.LAYERS:
@@ -406,7 +644,7 @@ def _plan(
                 new.append((sid, layer))
             stamps.append(sid)
         png = png_name(first_page + pos, nomo) if png_dir is not None else None
-        jobs.append(_Job(pos, index, tuple(stamps), tuple(new), png))
+        jobs.append(_Job(pos, index, tuple(stamps), tuple(new), png, point, unit_system))
     return jobs
 
 
@@ -443,7 +681,8 @@ class _Part:
         layers = {layer for _, layer in job.new_stamps}
         full = self.png_dir is not None
         plot._draw(nomo, self.fig, frame=full or "frame" in layers,
-                   legend=full or "legend" in layers)
+                   legend=full or "legend" in layers, point=job.point,
+                   unit_system=job.units)
         made = {}
         for sid, layer in job.new_stamps:
             with plot._layer(self.fig, layer):
