@@ -22,9 +22,13 @@ exit status. Adding one, as ``site`` was added:
        def run_site(args: argparse.Namespace) -> int:
            ...
 
-Ctrl-C: while Rust runs (catalogue loading, flights, computing nomograms) it ends the process
-at once, as in the binary; while Python draws it raises ``KeyboardInterrupt``, which removes
-the temporary files of the pages being written, and the command exits with status 130.
+Ctrl-C and SIGTERM: while Rust computes nomograms or the guide, the command stops after the
+work under way (the Rust side calls :func:`_catch` around it and polls the handlers), removes
+its temporary files and exits with status 130 (SIGINT) or 143 (SIGTERM), as the binary does;
+elsewhere in Rust (catalogue loading, a flight) Ctrl-C ends the process at once, as in the
+binary. While Python draws, SIGINT raises ``KeyboardInterrupt`` and SIGTERM
+:class:`Terminated`, which remove the temporary files of the pages being written; the command
+exits with 130 or 143.
 """
 
 from __future__ import annotations
@@ -41,7 +45,7 @@ from typing import Any
 from rocketgram import _core
 from rocketgram.exceptions import RocketgramError
 
-__all__ = ["COMMANDS", "command", "main", "run_render", "run_site"]
+__all__ = ["COMMANDS", "Terminated", "command", "main", "run_render", "run_site"]
 
 DrawCommand = Callable[[argparse.Namespace], int]
 
@@ -108,24 +112,56 @@ def run_site(args: argparse.Namespace) -> int:
     return 0
 
 
+class Terminated(BaseException):
+    """Raised by the command line's SIGTERM handler: like ``KeyboardInterrupt``, it unwinds
+    (removing temporary files) and the command exits with status 143."""
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Terminated(f"signal {signum}")
+
+
 @contextmanager
-def _sigint(handler: Any) -> Iterator[None]:
-    """``handler`` for SIGINT meanwhile (only the main thread may set handlers)."""
+def _handlers(sigint: Any, sigterm: Any) -> Iterator[None]:
+    """``sigint`` and ``sigterm`` as the handlers meanwhile (only the main thread may set
+    handlers; elsewhere nothing changes)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGINT, handler)
+    previous = (signal.signal(signal.SIGINT, sigint), signal.signal(signal.SIGTERM, sigterm))
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        signal.signal(signal.SIGINT, previous[0])
+        signal.signal(signal.SIGTERM, previous[1])
+
+
+_CAUGHT: list[tuple[Any, Any]] = []
+
+
+def _catch(on: bool) -> None:
+    """What ``_core.cli_main`` calls around the work that stops cleanly: Python's handlers
+    for SIGINT and SIGTERM (polled by the Rust side) while ``on``, the previous ones after."""
+    if threading.current_thread() is not threading.main_thread():
+        return
+    if on:
+        _CAUGHT.append(
+            (
+                signal.signal(signal.SIGINT, signal.default_int_handler),
+                signal.signal(signal.SIGTERM, _raise_terminated),
+            )
+        )
+    elif _CAUGHT:
+        sigint, sigterm = _CAUGHT.pop()
+        signal.signal(signal.SIGINT, sigint)
+        signal.signal(signal.SIGTERM, sigterm)
 
 
 def _draw(name: str, args: dict[str, Any]) -> int:
     """What ``_core.cli_main`` calls for a drawing command: runs it with Python's Ctrl-C
     handling, prints rocketgram's and the OS's errors as one line (as the Rust side does)."""
     try:
-        with _sigint(signal.default_int_handler):
+        with _handlers(signal.default_int_handler, _raise_terminated):
             return COMMANDS[name](argparse.Namespace(**args))
     except (RocketgramError, OSError) as e:
         print(f"error: {e}", file=sys.stderr)
@@ -137,12 +173,16 @@ def _draw(name: str, args: dict[str, Any]) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command line on ``argv`` (default ``sys.argv[1:]``) and returns the exit
-    status: 0 done, 1 failure (one line on stderr), 2 bad usage, 130 interrupted."""
+    status: 0 done, 1 failure (one line on stderr), 2 bad usage, 130 interrupted (SIGINT),
+    143 terminated (SIGTERM)."""
     args = list(sys.argv[1:] if argv is None else argv)
     sys.stdout.flush()
     try:
-        with _sigint(signal.SIG_DFL):
-            return _core.cli_main(["rocketgram", *args], _draw)
+        with _handlers(signal.SIG_DFL, signal.SIG_DFL):
+            return _core.cli_main(["rocketgram", *args], _draw, _catch)
     except KeyboardInterrupt:
         print("rocketgram: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print("rocketgram: terminated", file=sys.stderr)
+        return 143

@@ -8,6 +8,7 @@
 
 mod catalog;
 mod cli_flight;
+mod cli_limits;
 mod fetch;
 mod flight;
 mod fuzz;

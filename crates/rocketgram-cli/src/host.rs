@@ -6,7 +6,8 @@ use std::process::ExitCode;
 
 use serde::Serialize;
 
-/// An exit status: 0 done, 1 failure, 2 bad usage (clap's).
+/// An exit status: 0 done, 1 failure, 2 bad usage (clap's), 130 stopped by SIGINT (Ctrl-C),
+/// 143 stopped by SIGTERM (the shell's `128 + signal`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Exit {
     /// 0: done.
@@ -15,6 +16,10 @@ pub enum Exit {
     Failure,
     /// 2: bad usage, reported by clap.
     Usage,
+    /// 130: stopped by SIGINT (Ctrl-C), nothing left half-written.
+    Interrupted,
+    /// 143: stopped by SIGTERM, nothing left half-written.
+    Terminated,
 }
 
 impl Exit {
@@ -25,15 +30,20 @@ impl Exit {
             Self::Success => 0,
             Self::Failure => 1,
             Self::Usage => 2,
+            Self::Interrupted => 130,
+            Self::Terminated => 143,
         }
     }
 
-    /// [`Exit::Success`] for 0, [`Exit::Usage`] for 2, [`Exit::Failure`] otherwise.
+    /// [`Exit::Success`] for 0, [`Exit::Usage`] for 2, [`Exit::Interrupted`] for 130,
+    /// [`Exit::Terminated`] for 143, [`Exit::Failure`] otherwise.
     #[must_use]
     pub fn from_code(code: i64) -> Self {
         match code {
             0 => Self::Success,
             2 => Self::Usage,
+            130 => Self::Interrupted,
+            143 => Self::Terminated,
             _ => Self::Failure,
         }
     }
@@ -86,6 +96,21 @@ pub trait Host {
     /// The host cannot draw ([`Binary`]), or the drawing failed in a way it does not report
     /// itself.
     fn draw(&mut self, drawing: &Drawing) -> anyhow::Result<Exit>;
+
+    /// Starts (`true`) or ends (`false`) a stretch of work that stops cleanly on SIGINT and
+    /// SIGTERM ([`crate::interrupt::run_stoppable`]): meanwhile the signals are noted for
+    /// [`Host::interrupted`] instead of ending the process. The default does nothing (the
+    /// signals keep their usual effect).
+    fn catch_signals(&mut self, on: bool) {
+        let _ = on;
+    }
+
+    /// The signal noted since `catch_signals(true)`, as the status it ends the command with
+    /// ([`Exit::Interrupted`], [`Exit::Terminated`]); called on the thread that runs the
+    /// command line, every few tens of milliseconds while the work runs.
+    fn interrupted(&mut self) -> Option<Exit> {
+        None
+    }
 }
 
 /// Why the plain binary does not draw, and what to do.
@@ -104,6 +129,14 @@ impl Host for Binary {
 
     fn draw(&mut self, drawing: &Drawing) -> anyhow::Result<Exit> {
         anyhow::bail!("`rocketgram {}`: {NEEDS_PYTHON}", drawing.command)
+    }
+
+    fn catch_signals(&mut self, on: bool) {
+        crate::interrupt::catch_process_signals(on);
+    }
+
+    fn interrupted(&mut self) -> Option<Exit> {
+        crate::interrupt::process_signal()
     }
 }
 

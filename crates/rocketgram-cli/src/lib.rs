@@ -17,6 +17,7 @@ use clap::{Parser, Subcommand};
 
 pub mod commands;
 pub mod host;
+pub mod interrupt;
 pub use host::{Binary, Drawing, Exit, Host, HostError, NEEDS_PYTHON};
 pub use rocketgram_io::units;
 
@@ -112,7 +113,7 @@ pub fn run_with(cli: Cli, out: &mut dyn Write, host: &mut dyn Host) -> anyhow::R
         Command::Catalog(args) => commands::catalog::run(args, catalog, out),
         Command::Flight(args) => commands::flight::run(&args, catalog, out),
         Command::Nomograms(args) => commands::nomograms::run(&args, catalog, out, host),
-        Command::Guide(args) => commands::guide::run(&args, catalog, out),
+        Command::Guide(args) => commands::guide::run(&args, catalog, out, host),
         Command::Render(args) => {
             out.flush()?;
             commands::draw::draw(host, "render", &args)
@@ -126,7 +127,8 @@ pub fn run_with(cli: Cli, out: &mut dyn Write, host: &mut dyn Host) -> anyhow::R
 
 /// The whole command line on `args` (the program name first) in `host`: parses (clap prints
 /// help, version and usage errors itself), runs with stdout as the output, prints an error as
-/// one line on stderr, and returns the exit status: 0 done, 1 failure, 2 bad usage. The
+/// one line on stderr, and returns the exit status: 0 done, 1 failure, 2 bad usage, 130 or
+/// 143 stopped by SIGINT or SIGTERM ([`interrupt`]). The
 /// `rocketgram` binary and the Python package's `rocketgram` command are this function.
 pub fn main_with<I, T>(args: I, host: &mut dyn Host) -> Exit
 where
@@ -147,6 +149,11 @@ where
     match result.and_then(|exit| flushed.map(|()| exit).map_err(Into::into)) {
         Ok(exit) => exit,
         Err(e) if e.is::<HostError>() => Exit::Failure,
+        Err(e) if e.is::<interrupt::Interrupted>() => {
+            eprintln!("rocketgram: interrupted; nothing was written");
+            e.downcast_ref::<interrupt::Interrupted>()
+                .map_or(Exit::Interrupted, |i| i.0)
+        }
         Err(e) => {
             eprintln!("error: {}", error_line(&e));
             Exit::Failure

@@ -32,6 +32,12 @@ pub struct GridValues<'a> {
     pub values: &'a [f64],
 }
 
+/// Most support points of one line piece, the caller's starting points and those the fit adds
+/// together: each is refined on the surface (a few flights), and a piece needing more than this
+/// to meet its deviation goal is a surface the grid does not resolve. Also the largest
+/// `support_points` a nomogram accepts ([`crate::nomogram::NomogramOptions::validate`]).
+pub const MAX_SUPPORT_POINTS: usize = 640;
+
 /// Settings of the tracer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TraceOptions {
@@ -53,7 +59,7 @@ impl Default for TraceOptions {
             rel_tol: 1e-9,
             // A tenth of the 1e-3 the charts promise, so that rounding in the plot never matters.
             max_rel_deviation: 1e-4,
-            max_support_points: 640,
+            max_support_points: MAX_SUPPORT_POINTS,
         }
     }
 }

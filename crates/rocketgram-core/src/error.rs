@@ -1,11 +1,14 @@
 //! The one error type of the core: every variant carries the offending value in structured
 //! fields so that callers (CLI, Python) can name the parameter, its value and what was allowed.
+//!
+//! Numbers in messages follow one rule, [`Num`]: at most 9 significant digits, plain between
+//! 1e-4 and 1e9, else scientific (`1e300`, not 301 digits).
 
 /// Errors of `rocketgram-core`.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Error {
     /// A scalar parameter is outside its allowed range (or not finite).
-    #[error("{name} = {value} is out of range: {allowed}")]
+    #[error("{name} = {} is out of range: {allowed}", Num(*value))]
     OutOfRange {
         /// Parameter name as the user knows it (e.g. `mass`, `K`, `diameter`).
         name: &'static str,
@@ -38,7 +41,9 @@ pub enum Error {
     },
     /// The rocket's liftoff mass is below the loaded motor's own mass.
     #[error(
-        "liftoff mass = {liftoff_mass_kg} kg is out of range: must be at least the loaded motor mass {motor_loaded_mass_kg} kg"
+        "liftoff mass = {} kg is out of range: must be at least the loaded motor mass {} kg",
+        Num(*liftoff_mass_kg),
+        Num(*motor_loaded_mass_kg)
     )]
     LiftoffMassBelowMotor {
         /// The rejected liftoff mass, kg.
@@ -64,7 +69,8 @@ pub enum Error {
     },
     /// The Newton search for the apex time did not converge to |dT| < 1e-10 s.
     #[error(
-        "apex search did not converge after {iterations} Newton iterations (last step {last_step_s} s)"
+        "apex search did not converge after {iterations} Newton iterations (last step {} s)",
+        Num(*last_step_s)
     )]
     ApexNotConverged {
         /// Iterations done.
@@ -74,7 +80,8 @@ pub enum Error {
     },
     /// The fixed-step integration produced a non-finite state (step too large for the drag).
     #[error(
-        "integration diverged in the {phase} phase at t = {time_s} s (increase the number of steps)"
+        "integration diverged in the {phase} phase at t = {} s (increase the number of steps)",
+        Num(*time_s)
     )]
     Diverged {
         /// `burn` or `coast`.
@@ -85,9 +92,10 @@ pub enum Error {
     /// The drag is too strong for the fixed step: explicit RK4 is only stable while the drag
     /// rate `K |v| dt / m` stays below about 2.8, and only accurate well below that.
     #[error(
-        "the drag is too strong for the step count in the {phase} phase at t = {time_s} s \
+        "the drag is too strong for the step count in the {phase} phase at t = {} s \
          (K|v|dt/m = {stiffness:.2} > {limit}): check K (model rockets have K below about \
-         0.5 kg/m), or increase the number of steps"
+         0.5 kg/m), or increase the number of steps",
+        Num(*time_s)
     )]
     TooStiff {
         /// `burn` or `coast`.
@@ -99,6 +107,50 @@ pub enum Error {
         /// The largest accepted value.
         limit: f64,
     },
+    /// A computation stopped on request (Ctrl-C): the caller set the stop flag it passed in
+    /// ([`crate::stop`]).
+    #[error("interrupted")]
+    Cancelled,
+}
+
+/// A number as messages print it: `NaN`, `inf`, `-inf`; `0`; at most 9 significant digits,
+/// written plainly when `1e-4 <= |x| < 1e9` and in scientific notation otherwise, trailing
+/// zeros dropped (`1400`, `9.80665`, `0.3` for `0.1 + 0.2`, `1e300`, `2e-298`). The one rule
+/// for numbers in the messages of the core, the command line and the bindings; tested by
+/// `numbers_in_messages_are_short` below.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        /// Significant digits shown.
+        const DIGITS: i32 = 9;
+        let x = self.0;
+        if !x.is_finite() || x == 0.0 {
+            return if x.is_nan() {
+                f.write_str("NaN")
+            } else {
+                write!(f, "{x}")
+            };
+        }
+        let sci = format!("{:.*e}", usize::try_from(DIGITS - 1).unwrap_or(8), x);
+        let (mantissa, exponent) = sci.split_once('e').unwrap_or((&sci, "0"));
+        let exponent: i32 = exponent.parse().unwrap_or(0);
+        let trim = |s: &str| -> String {
+            if s.contains('.') {
+                s.trim_end_matches('0').trim_end_matches('.').to_owned()
+            } else {
+                s.to_owned()
+            }
+        };
+        if (-4..9).contains(&exponent) {
+            // Plain, with the decimals that keep DIGITS significant digits.
+            let decimals = usize::try_from(DIGITS - 1 - exponent).unwrap_or(0);
+            f.write_str(&trim(&format!("{x:.decimals$}")))
+        } else {
+            write!(f, "{}e{exponent}", trim(mantissa))
+        }
+    }
 }
 
 /// At most [`SHOWN_CHARS`] characters of a user's text, for messages (a pasted file must not
@@ -147,5 +199,45 @@ pub(crate) fn require_non_negative(
             value,
             allowed,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The rule of [`Num`] against hand-written expectations, and the message of a huge value.
+    #[test]
+    fn numbers_in_messages_are_short() {
+        let cases = [
+            (1e300, "1e300"),
+            (-1e300, "-1e300"),
+            (2e-298, "2e-298"),
+            (1400.0, "1400"),
+            (9.80665, "9.80665"),
+            (0.1 + 0.2, "0.3"),
+            (0.0254, "0.0254"),
+            (123_456_789.0, "123456789"),
+            (1_234_567_891.0, "1.23456789e9"),
+            (0.000_123_4, "0.0001234"),
+            (0.000_012_34, "1.234e-5"),
+            (-100.0, "-100"),
+            (0.0, "0"),
+            (f64::NAN, "NaN"),
+            (f64::INFINITY, "inf"),
+            (f64::NEG_INFINITY, "-inf"),
+        ];
+        for (x, shown) in cases {
+            assert_eq!(Num(x).to_string(), shown, "{x:e}");
+        }
+        let e = Error::OutOfRange {
+            name: "mass",
+            value: 1e300,
+            allowed: "finite and > 0 kg",
+        };
+        assert_eq!(
+            e.to_string(),
+            "mass = 1e300 is out of range: finite and > 0 kg"
+        );
     }
 }

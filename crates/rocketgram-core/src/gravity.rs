@@ -33,6 +33,11 @@ crate::named_enum!(GravityModel, "gravity", [
     InverseSquare => "inverse_square": "g0 (r0 / (r0 + h))^2",
 ]);
 
+/// Allowed standard gravity `g0`, m/s^2: from below the Moon's 1.62 to ten times Earth's. A
+/// smaller `g0` gives flights too long for any step count (`g0 = 1e-300` would "diverge"), so
+/// it is refused by name; tested by `g0_is_bounded` below.
+pub const G0_M_S2: std::ops::RangeInclusive<f64> = 0.1..=100.0;
+
 /// Gravity: the model and its sea-level value `g0`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
@@ -47,7 +52,7 @@ impl Gravity {
     /// Checked constructor.
     ///
     /// # Errors
-    /// [`Error::OutOfRange`] unless `g0` is finite and in (0, 100] m/s^2.
+    /// [`Error::OutOfRange`] unless `g0` is finite and within [`G0_M_S2`].
     pub fn new(model: GravityModel, g0_m_s2: f64) -> Result<Self> {
         let g = Self { model, g0_m_s2 };
         g.validate()?;
@@ -57,15 +62,15 @@ impl Gravity {
     /// Checks `g0`.
     ///
     /// # Errors
-    /// [`Error::OutOfRange`] unless `g0` is finite and in (0, 100] m/s^2.
+    /// [`Error::OutOfRange`] unless `g0` is finite and within [`G0_M_S2`].
     pub fn validate(&self) -> Result<()> {
-        if self.g0_m_s2.is_finite() && self.g0_m_s2 > 0.0 && self.g0_m_s2 <= 100.0 {
+        if G0_M_S2.contains(&self.g0_m_s2) {
             Ok(())
         } else {
             Err(Error::OutOfRange {
                 name: "g0",
                 value: self.g0_m_s2,
-                allowed: "finite, > 0 and <= 100 m/s^2",
+                allowed: "0.1 to 100 m/s^2",
             })
         }
     }
@@ -98,5 +103,22 @@ mod tests {
         assert_eq!(c.at(10_000.0), 9.81);
         assert!(Gravity::new(GravityModel::Constant, 0.0).is_err());
         assert!(Gravity::new(GravityModel::Constant, f64::INFINITY).is_err());
+    }
+
+    #[test]
+    fn g0_is_bounded() {
+        for g0 in [1e-300, 0.0, 0.09, -9.8, 100.1, f64::NAN, f64::INFINITY] {
+            let e = Gravity::new(GravityModel::Constant, g0).unwrap_err();
+            assert!(e.to_string().contains("0.1 to 100 m/s^2"), "{e}");
+        }
+        assert_eq!(
+            Gravity::new(GravityModel::Constant, 1e-300)
+                .unwrap_err()
+                .to_string(),
+            "g0 = 1e-300 is out of range: 0.1 to 100 m/s^2"
+        );
+        for g0 in [0.1, 1.62, 9.80665, 100.0] {
+            assert!(Gravity::new(GravityModel::Constant, g0).is_ok());
+        }
     }
 }

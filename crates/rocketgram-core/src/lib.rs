@@ -12,6 +12,7 @@
 //! - [`axis`]: chart axes (linear or logarithmic) and their grids;
 //! - [`names`]: the one spelling of every named option ([`Named`]);
 //! - [`levels`]: round (1-2-5) target values for level lines;
+//! - [`limits`]: the worker-thread limit, and where every other size limit lives;
 //! - [`contour`]: level lines of a surface traced from a grid and refined on the surface;
 //! - [`nomogram`]: surfaces, level lines, delay lines and best-mass curves of one motor;
 //! - [`spline`]: parametric cubic splines through support points, as Bézier segments;
@@ -23,6 +24,7 @@
 //! - [`rocket`]: the flyer's rocket ([`RocketDescription`]: dry mass, body, `Cd` or a `Cd(Mach)`
 //!   table, mount, rail, stated uncertainties) and the launch conditions;
 //! - [`delay_options`]: the delays a flyer can use: sold, and AeroTech's drilled ones;
+//! - [`stop`]: stopping a long computation from outside (Ctrl-C);
 //! - [`guide`]: one rocket on every motor that fits it, with statuses, the spread between data
 //!   files, exact uncertainty ranges and Monte Carlo bands.
 #![warn(missing_docs)]
@@ -38,11 +40,13 @@ pub mod flight;
 pub mod gravity;
 pub mod guide;
 pub mod levels;
+pub mod limits;
 pub mod motor;
 pub mod names;
 pub mod nomogram;
 pub mod rocket;
 pub mod spline;
+pub mod stop;
 
 pub use atmosphere::{AtmosphereState, StandardAtmosphere};
 pub use delay_options::{DelayKind, DelayOptions, DelayOrigin, MotorType};

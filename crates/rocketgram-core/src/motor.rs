@@ -7,7 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result, require_non_negative, require_positive};
+use crate::error::{Error, Num, Result, require_non_negative, require_positive};
 
 /// A piecewise-linear thrust curve `F(t)` with its cumulative impulse at every point.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -18,11 +18,17 @@ pub struct ThrustCurve {
     impulse_ns: Vec<f64>,
 }
 
+/// Most points a thrust curve may have. The engine integrates every segment with at least
+/// `Steps::per_segment` RK4 steps, so a flight's cost grows with the points: the largest curve
+/// of the real catalogue has under 300, and at 10,000 one nomogram takes seconds, not hours.
+/// Checked by `huge_curves_are_refused` below and `tests/it/cli_limits.rs`.
+pub const MAX_CURVE_POINTS: usize = 10_000;
+
 impl ThrustCurve {
     /// Builds a curve from `(time s, thrust N)` points.
     ///
     /// # Errors
-    /// [`Error::InvalidCurve`] unless there are at least two points, the first at `t = 0`, times
+    /// [`Error::InvalidCurve`] unless there are 2 to [`MAX_CURVE_POINTS`] points, the first at `t = 0`, times
     /// finite and non-decreasing, thrusts finite and `>= 0`, a burn time `> 0` and a total impulse
     /// `> 0`.
     pub fn new(points: &[(f64, f64)]) -> Result<Self> {
@@ -30,24 +36,30 @@ impl ThrustCurve {
         if points.len() < 2 {
             return invalid(format!("needs at least 2 points, has {}", points.len()));
         }
+        if points.len() > MAX_CURVE_POINTS {
+            return invalid(format!(
+                "has {} points, at most {MAX_CURVE_POINTS} are allowed",
+                points.len()
+            ));
+        }
         if points[0].0 != 0.0 {
             return invalid(format!(
                 "first point must be at t = 0 s, is at {} s",
-                points[0].0
+                Num(points[0].0)
             ));
         }
         for (i, &(t, f)) in points.iter().enumerate() {
             if !t.is_finite() || !f.is_finite() {
-                return invalid(format!("point {i} is not finite: ({t}, {f})"));
+                return invalid(format!("point {i} is not finite: ({}, {})", Num(t), Num(f)));
             }
             if f < 0.0 {
-                return invalid(format!("point {i} has negative thrust {f} N"));
+                return invalid(format!("point {i} has negative thrust {} N", Num(f)));
             }
             if i > 0 && t < points[i - 1].0 {
                 return invalid(format!(
                     "time decreases at point {i}: {} s after {} s",
-                    t,
-                    points[i - 1].0
+                    Num(t),
+                    Num(points[i - 1].0)
                 ));
             }
         }
@@ -393,6 +405,20 @@ impl Motor {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn huge_curves_are_refused() {
+        // A valid curve (a flat 10 N burn) of MAX_CURVE_POINTS points is accepted; one more
+        // point is refused by count.
+        let curve =
+            |n: usize| -> Vec<(f64, f64)> { (0..n).map(|i| (i as f64 * 1e-3, 10.0)).collect() };
+        assert!(ThrustCurve::new(&curve(MAX_CURVE_POINTS)).is_ok());
+        let e = ThrustCurve::new(&curve(MAX_CURVE_POINTS + 1)).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "invalid thrust curve: has 10001 points, at most 10000 are allowed"
+        );
+    }
 
     fn triangle() -> ThrustCurve {
         // 0 -> 10 N at 1 s -> 0 at 3 s: impulse 5 + 10 = 15 N s.

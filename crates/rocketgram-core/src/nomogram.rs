@@ -6,15 +6,18 @@
 //! 50). Everything is computed on the current rayon thread pool; every value depends only on
 //! its own inputs, so results are bit-identical with any number of threads.
 
+use std::sync::atomic::AtomicBool;
+
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::axis::{Axis, Scale};
-use crate::contour::{GridValues, TraceOptions, trace_level};
+use crate::contour::{GridValues, MAX_SUPPORT_POINTS, TraceOptions, trace_level};
 use crate::error::{Error, Result};
 use crate::flight::{Apex, FlightModel, FlightStatus, LIGHTEST_CHART_ROCKET, drag_parameter_kg_m};
 use crate::levels::round_levels;
 use crate::motor::Motor;
+use crate::stop;
 
 /// Grid rows (`K` values) integrated in lockstep by [`surfaces`].
 const LANES: usize = 4;
@@ -77,6 +80,13 @@ impl Default for NomogramOptions {
 /// Grid points per axis a nomogram may have.
 pub const GRID_POINTS: std::ops::RangeInclusive<usize> = 2..=1024;
 
+/// Round-valued lines per quantity a nomogram may ask for (`max_lines`): more than 100 lines
+/// cannot be told apart on a chart (0: only the extra lines).
+pub const LINES: std::ops::RangeInclusive<usize> = 0..=100;
+
+/// Most extra lines per quantity (`extra_apogee_m`, `extra_apex_time_s`).
+pub const MAX_EXTRA_LINES: usize = 100;
+
 /// `Err(OutOfRange)` unless `value` is finite and `> 0`.
 fn positive(name: &'static str, value: f64, allowed: &'static str) -> Result<()> {
     if value.is_finite() && value > 0.0 {
@@ -118,8 +128,9 @@ fn check_range(
 impl NomogramOptions {
     /// Checks every option against its allowed range: grid points in [`GRID_POINTS`] on both
     /// axes; a mass range finite with `0 < min < max`; a `K` range finite with
-    /// `0 <= min < max` (`0 < min` on a log scale); a delay tolerance finite and `> 0`; extra
-    /// lines finite and `> 0`; at least 2 support points. [`nomogram`] and [`axes`] call it;
+    /// `0 <= min < max` (`0 < min` on a log scale); a delay tolerance finite and `> 0`;
+    /// `max_lines` in [`LINES`]; at most [`MAX_EXTRA_LINES`] extra lines per quantity, each
+    /// finite and `> 0`; 2 to [`MAX_SUPPORT_POINTS`] support points. [`nomogram`] and [`axes`] call it;
     /// tested by `options_are_validated` below.
     ///
     /// # Errors
@@ -152,17 +163,36 @@ impl NomogramOptions {
             self.delay_tolerance_s,
             "finite and > 0 s",
         )?;
+        if !LINES.contains(&self.max_lines) {
+            return Err(Error::OutOfRange {
+                name: "max lines",
+                value: self.max_lines as f64,
+                allowed: "0 to 100 lines per quantity",
+            });
+        }
+        for (name, count) in [
+            ("extra apogee lines", self.extra_apogee_m.len()),
+            ("extra apex-time lines", self.extra_apex_time_s.len()),
+        ] {
+            if count > MAX_EXTRA_LINES {
+                return Err(Error::OutOfRange {
+                    name,
+                    value: count as f64,
+                    allowed: "at most 100 lines",
+                });
+            }
+        }
         for &m in &self.extra_apogee_m {
             positive("extra apogee line", m, "finite and > 0 m")?;
         }
         for &t in &self.extra_apex_time_s {
             positive("extra apex-time line", t, "finite and > 0 s")?;
         }
-        if self.support_points < 2 {
+        if !(2..=MAX_SUPPORT_POINTS).contains(&self.support_points) {
             return Err(Error::OutOfRange {
                 name: "support points",
                 value: self.support_points as f64,
-                allowed: ">= 2 per line piece",
+                allowed: "2 to 640 per line piece",
             });
         }
         Ok(())
@@ -256,6 +286,20 @@ fn flags_of(apex: &Apex) -> u8 {
 /// # Errors
 /// The first (in grid order) error of [`FlightModel::apex`], e.g. a mass below the motor's.
 pub fn surfaces(model: &FlightModel, mass: Axis, k: Axis) -> Result<Surfaces> {
+    surfaces_until(model, mass, k, &stop::NEVER)
+}
+
+/// [`surfaces`], stopping with [`Error::Cancelled`] once `stop` is set: it is checked before
+/// each block of [`LANES`] grid rows (a 1024-point row takes well under a second).
+///
+/// # Errors
+/// [`surfaces`]' errors; [`Error::Cancelled`].
+pub fn surfaces_until(
+    model: &FlightModel,
+    mass: Axis,
+    k: Axis,
+    stop: &AtomicBool,
+) -> Result<Surfaces> {
     let masses = mass.values();
     // Blocks of LANES rows (K values) integrated in lockstep, one mass at a time; a last,
     // partial block repeats its last K and drops the copies.
@@ -263,6 +307,10 @@ pub fn surfaces(model: &FlightModel, mass: Axis, k: Axis) -> Result<Surfaces> {
         .into_par_iter()
         .flat_map_iter(|b| {
             let j0 = b * LANES;
+            let take = LANES.min(k.points - j0);
+            if stop::check(stop).is_err() {
+                return vec![Err(Error::Cancelled); take].into_iter();
+            }
             let ks: [f64; LANES] = std::array::from_fn(|l| k.value((j0 + l).min(k.points - 1)));
             let mut rows: [Vec<Result<Apex>>; LANES] = std::array::from_fn(|_| Vec::new());
             for &m in &masses {
@@ -270,10 +318,11 @@ pub fn surfaces(model: &FlightModel, mass: Axis, k: Axis) -> Result<Surfaces> {
                     row.push(apex);
                 }
             }
-            let take = LANES.min(k.points - j0);
             rows.into_iter()
                 .take(take)
                 .map(|row| row.into_iter().collect::<Result<Vec<Apex>>>())
+                .collect::<Vec<_>>()
+                .into_iter()
         })
         .collect();
     let n = mass.points * k.points;
@@ -660,8 +709,22 @@ fn targets(range: Option<(f64, f64)>, max_lines: usize, extra: &[f64]) -> Vec<f6
 /// [`Error::OutOfRange`] for invalid options ([`NomogramOptions::validate`]), and errors of
 /// [`FlightModel::apex`] on the grid.
 pub fn nomogram(motor: &Motor, model: &FlightModel, options: &NomogramOptions) -> Result<Nomogram> {
+    nomogram_until(motor, model, options, &stop::NEVER)
+}
+
+/// [`nomogram`], stopping with [`Error::Cancelled`] once `stop` is set: checked between grid
+/// rows ([`surfaces_until`]) and before each level line.
+///
+/// # Errors
+/// [`nomogram`]'s errors; [`Error::Cancelled`].
+pub fn nomogram_until(
+    motor: &Motor,
+    model: &FlightModel,
+    options: &NomogramOptions,
+    stop: &AtomicBool,
+) -> Result<Nomogram> {
     let (mass, k) = axes(motor, model, options)?;
-    let surfaces = surfaces(model, mass, k)?;
+    let surfaces = surfaces_until(model, mass, k, stop)?;
     let chart = Chart { model, mass, k };
     let trace = TraceOptions {
         support_points: options.support_points,
@@ -699,6 +762,7 @@ pub fn nomogram(motor: &Motor, model: &FlightModel, options: &NomogramOptions) -
     let mut lines: Vec<LevelLine> = requests
         .par_iter()
         .map(|&(q, t)| {
+            stop::check(stop)?;
             if t > 0.0 {
                 chart.line(&surfaces, q, t, &trace)
             } else {
@@ -807,6 +871,30 @@ mod tests {
         assert_eq!(
             refused(with(&|o| o.support_points = 1)),
             ("support points", 1.0)
+        );
+        // The size limits: support points, round lines and extra lines.
+        assert_eq!(with(&|o| o.support_points = 640).validate(), Ok(()));
+        assert_eq!(
+            refused(with(&|o| o.support_points = 641)),
+            ("support points", 641.0)
+        );
+        assert_eq!(
+            refused(with(&|o| o.support_points = 1_000_000)),
+            ("support points", 1e6)
+        );
+        assert_eq!(with(&|o| o.max_lines = 100).validate(), Ok(()));
+        assert_eq!(refused(with(&|o| o.max_lines = 101)), ("max lines", 101.0));
+        assert_eq!(
+            with(&|o| o.extra_apogee_m = vec![1.0; 100]).validate(),
+            Ok(())
+        );
+        assert_eq!(
+            refused(with(&|o| o.extra_apogee_m = vec![1.0; 101])),
+            ("extra apogee lines", 101.0)
+        );
+        assert_eq!(
+            refused(with(&|o| o.extra_apex_time_s = vec![f64::NAN])).0,
+            "extra apex-time line"
         );
     }
 

@@ -12,7 +12,7 @@ use rocketgram_io::batch::{BatchReport, BatchSetup, write_nomograms as run_batch
 use rocketgram_io::catalog::Filter;
 
 use crate::config::Settings;
-use crate::error::{PyRocketgramError, invalid};
+use crate::error::PyRocketgramError;
 use crate::motor::PyCatalog;
 
 /// What a catalogue run did.
@@ -73,7 +73,7 @@ impl PyBatchReport {
 /// grid : int, default 64
 ///     Grid points on both axes, 2 to 1024.
 /// threads : int, optional
-///     Worker threads; default every core.
+///     Worker threads, 1 to 256; default every core.
 /// extra_apogee : sequence of float, default ()
 ///     Apogee lines on top of the round ones (a waiver ceiling), m.
 /// delay_tolerance : float, default 1.0
@@ -116,9 +116,10 @@ pub fn write_nomograms(
     progress: Option<Py<PyAny>>,
     settings: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyBatchReport> {
-    if threads == Some(0) {
-        return Err(invalid("threads", "threads = 0: must be at least 1 (or None)").into());
-    }
+    let threads = threads
+        .map(rocketgram_core::limits::check_threads)
+        .transpose()
+        .map_err(PyRocketgramError::Core)?;
     let Settings { site, config } = Settings::from_kwargs("write_nomograms", settings)?;
     let class = impulse_class
         .map(str::parse::<ImpulseClass>)
@@ -151,10 +152,12 @@ pub fn write_nomograms(
     let total = chosen.len();
     // The first Python exception from the callback (or Ctrl-C), raised once the run has stopped.
     let mut raised: Option<PyErr> = None;
-    let result = py.detach(|| {
+    let result = crate::interrupt::detach_stoppable(py, |stop| {
         run_batch(&chosen, &setup, &path, &mut |i, result| {
+            if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                return ControlFlow::Break(());
+            }
             let called = Python::attach(|py| -> PyResult<()> {
-                py.check_signals()?;
                 if let Some(callback) = &progress {
                     let error = result.as_ref().err().map(ToString::to_string);
                     callback.call1(py, (i + 1, total, chosen[i].designation.clone(), error))?;
@@ -169,7 +172,7 @@ pub fn write_nomograms(
                 }
             }
         })
-    });
+    })?;
     if let Some(e) = raised {
         return Err(e);
     }

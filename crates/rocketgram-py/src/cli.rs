@@ -10,9 +10,13 @@ use pyo3::types::{PyDict, PyList};
 use rocketgram_cli::{Drawing, Exit, Host, HostError};
 use serde_json::Value;
 
-/// The host of the Python package: it draws by calling `draw(name, args)`.
+/// The host of the Python package: it draws by calling `draw(name, args)`, and catches SIGINT
+/// and SIGTERM during the stoppable work by calling `catch(on)` (which installs Python handlers
+/// raising `KeyboardInterrupt` and `rocketgram.cli.Terminated`, and restores the previous ones)
+/// and polling them with `check_signals`.
 struct PyHost {
     draw: Py<PyAny>,
+    catch: Option<Py<PyAny>>,
     /// An exception of `draw` that `rocketgram.cli` did not handle itself (Ctrl-C, a bug):
     /// raised once the command line returns.
     raised: Option<PyErr>,
@@ -64,12 +68,36 @@ impl Host for PyHost {
             }
         }
     }
+
+    fn catch_signals(&mut self, on: bool) {
+        if let Some(catch) = &self.catch
+            && let Err(e) = Python::attach(|py| catch.call1(py, (on,)).map(drop))
+        {
+            self.raised.get_or_insert(e);
+        }
+    }
+
+    fn interrupted(&mut self) -> Option<Exit> {
+        self.catch.as_ref()?;
+        let e = Python::attach(|py| py.check_signals()).err()?;
+        // KeyboardInterrupt is SIGINT; the SIGTERM handler raises rocketgram.cli.Terminated.
+        let sigint =
+            Python::attach(|py| e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py));
+        Some(if sigint {
+            Exit::Interrupted
+        } else {
+            Exit::Terminated
+        })
+    }
 }
 
 /// Runs the ``rocketgram`` command line on ``argv`` (the program name first) and returns its
-/// exit status: 0 done, 1 failure (one line on stderr), 2 bad usage. The Rust commands run
-/// with the GIL released and print to the process's stdout and stderr; a drawing command calls
-/// ``draw(name, args)`` with the parsed arguments as a dict, which returns its exit status.
+/// exit status: 0 done, 1 failure (one line on stderr), 2 bad usage, 130/143 stopped by
+/// SIGINT/SIGTERM. The Rust commands run with the GIL released and print to the process's
+/// stdout and stderr; a drawing command calls ``draw(name, args)`` with the parsed arguments
+/// as a dict, which returns its exit status. Around the work that stops cleanly (computing
+/// nomograms, the guide) ``catch(True)`` and ``catch(False)`` are called: ``catch`` installs
+/// and removes the signal handlers that are then polled.
 ///
 /// Use :func:`rocketgram.cli.main`, which passes its registry of drawing commands.
 ///
@@ -78,8 +106,18 @@ impl Host for PyHost {
 /// Exception
 ///     Whatever ``draw`` raised and did not turn into an exit status (``KeyboardInterrupt``).
 #[pyfunction]
-pub fn cli_main(py: Python<'_>, argv: Vec<OsString>, draw: Py<PyAny>) -> PyResult<u8> {
-    let mut host = PyHost { draw, raised: None };
+#[pyo3(signature = (argv, draw, catch = None))]
+pub fn cli_main(
+    py: Python<'_>,
+    argv: Vec<OsString>,
+    draw: Py<PyAny>,
+    catch: Option<Py<PyAny>>,
+) -> PyResult<u8> {
+    let mut host = PyHost {
+        draw,
+        catch,
+        raised: None,
+    };
     let exit = py.detach(|| rocketgram_cli::main_with(argv, &mut host));
     match host.raised.take() {
         Some(e) => Err(e),

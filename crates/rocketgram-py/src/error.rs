@@ -240,6 +240,8 @@ fn core_parts(e: &rocketgram_core::Error) -> (Class, Option<&'static str>) {
         | E::ApexNotConverged { .. }
         | E::Diverged { .. }
         | E::TooStiff { .. } => (Class::Integration, None),
+        // Turned back into the KeyboardInterrupt that caused it by the interruptible calls.
+        E::Cancelled => (Class::Base, None),
     }
 }
 

@@ -1140,18 +1140,19 @@ pub fn guide(
     );
     let cat = &catalog.inner;
     let r = &rocket.rocket;
-    let report = py
-        .detach(|| -> rocketgram_io::Result<GuideReport> {
+    let report =
+        crate::interrupt::detach_stoppable(py, |stop| -> rocketgram_io::Result<GuideReport> {
             let conditions = launch_conditions(&rocket.launch, &launch)?;
             let set = guide_motors(cat, r, &filter)?;
-            Ok(rocketgram_core::guide::guide(
+            Ok(rocketgram_core::guide::guide_until(
                 &set,
                 r,
                 &conditions,
                 &config,
                 &options,
+                stop,
             )?)
-        })
+        })?
         .map_err(PyRocketgramError::from)?;
     Ok(PyGuideResult {
         report,

@@ -12,6 +12,7 @@ mod config;
 mod error;
 mod flight;
 mod guide;
+mod interrupt;
 mod motor;
 mod nomogram;
 mod results;

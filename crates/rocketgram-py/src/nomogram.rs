@@ -13,6 +13,7 @@ use rocketgram_core::{FlightModel, Named};
 use crate::arrays::{matrix, shaped, vector};
 use crate::config::Settings;
 use crate::error::{PyRocketgramError, invalid};
+use crate::interrupt::detach_stoppable;
 use crate::motor::PyMotor;
 
 /// `(mass points, K points)` from an int or a pair.
@@ -410,11 +411,11 @@ pub fn surface(
     let Settings { site, config } = Settings::from_kwargs("surface", settings)?;
     let options = chart_options(grid, mass_range, k_range, k_scale)?;
     let core_motor = &motor.motor;
-    let inner = py.detach(|| -> rocketgram_core::Result<Surfaces> {
+    let inner = detach_stoppable(py, |stop| -> rocketgram_core::Result<Surfaces> {
         let model = FlightModel::new(core_motor, &site, &config)?;
         let (mass, k) = core_nomogram::axes(core_motor, &model, &options)?;
-        core_nomogram::surfaces(&model, mass, k)
-    });
+        core_nomogram::surfaces_until(&model, mass, k, stop)
+    })?;
     Ok(PySurfaces {
         inner: inner.map_err(PyRocketgramError::Core)?,
     })
@@ -436,7 +437,7 @@ pub fn surface(
 /// delay_tolerance : float, default 1.0
 ///     Half width of the delay bands, s; > 0.
 /// support_points : int, default 20
-///     Support points per line piece; at least 2.
+///     Support points per line piece, 2 to 640.
 /// site_altitude, model, temperature_offset, g0, gravity, rho, steps, segment_steps
 ///     As for :func:`flight`.
 ///
@@ -479,13 +480,12 @@ pub fn nomogram(
         ..chart_options(grid, mass_range, k_range, k_scale)?
     };
     let core_motor = &motor.get().motor;
-    let (model, nomo) = py
-        .detach(|| -> rocketgram_core::Result<_> {
-            let model = FlightModel::new(core_motor, &site, &config)?;
-            let nomo = core_nomogram::nomogram(core_motor, &model, &options)?;
-            Ok((model, nomo))
-        })
-        .map_err(PyRocketgramError::Core)?;
+    let (model, nomo) = detach_stoppable(py, |stop| -> rocketgram_core::Result<_> {
+        let model = FlightModel::new(core_motor, &site, &config)?;
+        let nomo = core_nomogram::nomogram_until(core_motor, &model, &options, stop)?;
+        Ok((model, nomo))
+    })?
+    .map_err(PyRocketgramError::Core)?;
     PyNomogram::build(
         py,
         motor.unbind(),

@@ -4,10 +4,12 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
+use rocketgram_core::error::Num;
 use rocketgram_core::guide::ApexRange;
 use rocketgram_core::{
     Drag, Flight, FlightModel, FlightStatus, FlightWarning, LaunchSite, Motor, Named, Rocket,
 };
+use rocketgram_io::Warning;
 use serde::Serialize;
 
 use super::catalog;
@@ -71,18 +73,22 @@ fn mass_amount(s: &str) -> Result<units::Amount, String> {
     units::amount(s, units::mass_kg)
 }
 
-/// The motor from `--motor-file` or the catalogue.
-fn motor_of(args: &FlightArgs, catalog_dir: Option<&Path>) -> anyhow::Result<Motor> {
+/// The motor from `--motor-file` (with the parser's warnings about the file) or the catalogue.
+fn motor_of(
+    args: &FlightArgs,
+    catalog_dir: Option<&Path>,
+) -> anyhow::Result<(Motor, Vec<Warning>)> {
     if let Some(path) = &args.motor_file {
         let file = rocketgram_io::read_motor_file(path)?;
         let name = file.name.clone();
         let manufacturer = file.manufacturer.clone();
-        return Ok(file.to_motor(&name, &manufacturer));
+        let warnings = file.warnings.clone();
+        return Ok((file.to_motor(&name, &manufacturer), warnings));
     }
     let name = args.motor.as_deref().unwrap_or_default();
     let cat = catalog::open(catalog_dir)?;
     let found = cat.find_in(name, args.manufacturer.as_deref());
-    Ok(found?.to_motor())
+    Ok((found?.to_motor(), Vec::new()))
 }
 
 /// What `--json` prints.
@@ -96,6 +102,9 @@ struct Report<'a> {
     flight: &'a Flight,
     /// The range over the stated uncertainty (`--cd-uncertainty`, `--mass-uncertainty`).
     range: Option<ApexRange>,
+    /// The parser's warnings about `--motor-file` (kind and message); empty for a catalogue
+    /// motor.
+    warnings: &'a [Warning],
 }
 
 #[derive(Debug, Serialize)]
@@ -121,7 +130,14 @@ pub fn run(
     catalog_dir: Option<&Path>,
     out: &mut dyn Write,
 ) -> anyhow::Result<Exit> {
-    let motor = motor_of(args, catalog_dir)?;
+    let (motor, warnings) = motor_of(args, catalog_dir)?;
+    // The parser's doubts about a motor file, on stderr (and in `--json`): the flight uses
+    // the file as it was accepted, so the user must see what was changed or looks wrong.
+    if let Some(path) = &args.motor_file {
+        for w in &warnings {
+            eprintln!("warning: {}: {}", path.display(), w.message);
+        }
+    }
     let (site, mut config) = args.setup.site_and_config();
     let model = config.model;
     let table = args
@@ -166,6 +182,7 @@ pub fn run(
             site_density_kg_m3: prepared.site_density_kg_m3(),
             flight: &flight,
             range,
+            warnings: &warnings,
         };
         serde_json::to_writer_pretty(&mut *out, &report)?;
         writeln!(out)?;
@@ -248,6 +265,16 @@ impl FlightArgs {
     }
 }
 
+/// `x` with `decimals` decimals, or by the messages' rule ([`Num`]) when it is huge (a mass of
+/// 1e300 kg is not 301 digits).
+fn fixed(x: f64, decimals: usize) -> String {
+    if x.abs() < 1e9 {
+        format!("{x:.decimals$}")
+    } else {
+        Num(x).to_string()
+    }
+}
+
 fn print_text(
     out: &mut dyn Write,
     motor: &Motor,
@@ -271,9 +298,9 @@ fn print_text(
     )?;
     writeln!(
         out,
-        "rocket: liftoff mass {:.3} kg, K = {:.5} kg/m ({drag_text}); site {:.0} m, rho {:.4} kg/m^3; model {}",
-        flight.liftoff_mass_kg,
-        flight.k_site_kg_m,
+        "rocket: liftoff mass {} kg, K = {} kg/m ({drag_text}); site {:.0} m, rho {:.4} kg/m^3; model {}",
+        fixed(flight.liftoff_mass_kg, 3),
+        fixed(flight.k_site_kg_m, 5),
         site.altitude_m,
         prepared.site_density_kg_m3(),
         prepared.model()

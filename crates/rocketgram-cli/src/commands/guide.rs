@@ -19,7 +19,8 @@ use rocketgram_io::units::{self, Amount, UnitSystem};
 
 use super::catalog;
 use super::setup::named;
-use crate::host::Exit;
+use crate::host::{Exit, Host};
+use crate::interrupt::run_stoppable;
 
 fn fraction(s: &str) -> Result<Amount, String> {
     units::amount(s, units::number)
@@ -85,13 +86,13 @@ pub struct GuideArgs {
     #[arg(long, value_name = "AMOUNT", value_parser = mass_amount)]
     pub mass_uncertainty: Option<Amount>,
     /// Launch-site altitude above sea level: `1400m`, `4600ft` (default: the file's, else 0)
-    #[arg(long, value_name = "LENGTH", value_parser = units::length_m)]
+    #[arg(long, value_name = "LENGTH", value_parser = units::length_m, allow_hyphen_values = true)]
     pub site_altitude: Option<f64>,
     /// Temperature of the day at the site: `30C`, `86F`, `303K`
-    #[arg(long, value_name = "TEMP", value_parser = units::temperature_k, conflicts_with = "temperature_offset")]
+    #[arg(long, value_name = "TEMP", value_parser = units::temperature_k, conflicts_with = "temperature_offset", allow_hyphen_values = true)]
     pub temperature: Option<f64>,
     /// Temperature offset of the day from the standard atmosphere, K
-    #[arg(long, value_name = "KELVIN", value_parser = units::temperature_difference_k)]
+    #[arg(long, value_name = "KELVIN", value_parser = units::temperature_difference_k, allow_hyphen_values = true)]
     pub temperature_offset: Option<f64>,
     /// Ceiling (waiver) above ground level: `3000m`, `10000ft`
     #[arg(long, value_name = "LENGTH", value_parser = units::length_m)]
@@ -206,6 +207,7 @@ pub fn run(
     args: &GuideArgs,
     catalog_dir: Option<&Path>,
     out: &mut dyn Write,
+    host: &mut dyn Host,
 ) -> anyhow::Result<Exit> {
     let input = rocket_input(args.rocket.as_deref(), &args.overrides())?;
     let launch = launch_conditions(&input.launch, &args.launch())?;
@@ -218,8 +220,18 @@ pub fn run(
     };
     let motors = guide_motors(&cat, &input.rocket, &filter)?;
     let config = FlightConfig::new(args.model);
-    let mut report =
-        rocketgram_core::guide::guide(&motors, &input.rocket, &launch, &config, &args.options())?;
+    let options = args.options();
+    // Stops between motors on SIGINT/SIGTERM (exit 130/143, nothing printed).
+    let mut report = run_stoppable(host, |stop| {
+        Ok(rocketgram_core::guide::guide_until(
+            &motors,
+            &input.rocket,
+            &launch,
+            &config,
+            &options,
+            stop,
+        )?)
+    })?;
     if args.ok_only {
         report
             .entries

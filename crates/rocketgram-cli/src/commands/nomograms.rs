@@ -8,6 +8,7 @@
 use std::io::{IsTerminal, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
 use std::time::Duration;
 
 use clap::Args;
@@ -20,8 +21,9 @@ use serde::Serialize;
 
 use super::catalog::{self, parse_class};
 use super::draw::{PageArgs, RenderArgs, draw};
-use super::setup::{SetupArgs, grid_points};
+use super::setup::{SetupArgs, grid_points, threads};
 use crate::host::{Exit, Host, NEEDS_PYTHON};
+use crate::interrupt::run_stoppable;
 use crate::units;
 
 /// Arguments of `rocketgram nomograms`.
@@ -43,9 +45,9 @@ pub struct NomogramsArgs {
     /// Grid points along each axis (mass and K)
     #[arg(long, value_name = "N", default_value = "64", value_parser = grid_points)]
     pub grid: usize,
-    /// Worker threads (default: all cores)
-    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
-    pub threads: Option<u16>,
+    /// Worker threads, 1 to 256 (default: all cores)
+    #[arg(long, value_name = "N", value_parser = threads)]
+    pub threads: Option<usize>,
     /// Results file (MCAP); or a PDF, drawn from the results file (kept as --results) by the
     /// Python package
     #[arg(
@@ -195,7 +197,7 @@ pub fn run(
             args.out.display()
         );
     }
-    let (exit, messages) = compute(args, catalog_dir, &results, out)?;
+    let (exit, messages) = compute(args, catalog_dir, &results, out, host)?;
     if !args.pdf() {
         return Ok(exit);
     }
@@ -218,13 +220,15 @@ pub fn run(
 }
 
 /// Computes the nomograms into `results` and prints the summary: the exit status (1 when a
-/// motor failed) and the nomograms written.
+/// motor failed) and the nomograms written. On SIGINT/SIGTERM the run stops after the motors
+/// under way ([`run_stoppable`]): `results` stays as it was and no temporary file remains.
 #[allow(clippy::too_many_lines)]
 fn compute(
     args: &NomogramsArgs,
     catalog_dir: Option<&Path>,
     results: &Path,
     out: &mut dyn Write,
+    host: &mut dyn Host,
 ) -> anyhow::Result<(Exit, u32)> {
     let (site, config) = args.setup.site_and_config();
     site.validate()?;
@@ -248,20 +252,31 @@ fn compute(
         site,
         config,
         options,
-        threads: args.threads.map(usize::from),
+        threads: args.threads,
     };
 
     let bar = progress(total, !args.pages.no_progress);
-    let report = write_nomograms(&motors, &setup, results, &mut |i, result| {
-        if let Err(e) = result {
-            let m = motors[i];
-            bar.println(format!(
-                "failed: {} ({}): {e}",
-                m.designation, m.manufacturer
-            ));
-        }
-        bar.inc(1);
-        ControlFlow::Continue(())
+    let report = run_stoppable(host, |stop| {
+        Ok(write_nomograms(
+            &motors,
+            &setup,
+            results,
+            &mut |i, result| {
+                if let Err(e) = result {
+                    let m = motors[i];
+                    bar.println(format!(
+                        "failed: {} ({}): {e}",
+                        m.designation, m.manufacturer
+                    ));
+                }
+                bar.inc(1);
+                if stop.load(Ordering::Relaxed) {
+                    ControlFlow::Break(())
+                } else {
+                    ControlFlow::Continue(())
+                }
+            },
+        )?)
     });
     bar.finish_and_clear();
     let report = report?;

@@ -7,6 +7,7 @@ use std::marker::PhantomData;
 use clap::Args;
 use clap::builder::{PossibleValue, TypedValueParser};
 use clap::error::{ContextKind, ContextValue, ErrorKind};
+use rocketgram_core::limits::{THREADS, check_threads};
 use rocketgram_core::nomogram::GRID_POINTS;
 use rocketgram_core::{FlightConfig, GravityModel, LaunchSite, Model, Named};
 
@@ -87,14 +88,32 @@ pub fn grid_points(text: &str) -> Result<usize, String> {
     }
 }
 
+/// Worker threads, within the core's [`THREADS`].
+///
+/// # Errors
+/// Not a whole number, or outside the range (the message gives it).
+pub fn threads(text: &str) -> Result<usize, String> {
+    let n: usize = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a whole number"))?;
+    check_threads(n).map_err(|_| {
+        format!(
+            "{n} threads: allowed {} to {}",
+            THREADS.start(),
+            THREADS.end()
+        )
+    })
+}
+
 /// Where the rocket flies and how its flight is modelled.
 #[derive(Debug, Args)]
 pub struct SetupArgs {
     /// Launch-site altitude above sea level: `1400m`, `4600ft` (bare number: m)
-    #[arg(long, value_name = "LENGTH", value_parser = units::length_m, default_value = "0")]
+    #[arg(long, value_name = "LENGTH", value_parser = units::length_m, default_value = "0", allow_hyphen_values = true)]
     pub site_altitude: f64,
     /// Temperature offset of the day from the standard atmosphere, K
-    #[arg(long, value_name = "KELVIN", value_parser = units::number, default_value = "0")]
+    #[arg(long, value_name = "KELVIN", value_parser = units::number, default_value = "0", allow_hyphen_values = true)]
     pub temperature_offset: f64,
     /// Model level
     #[arg(long, value_name = "MODEL", value_parser = named::<Model>(), default_value = "atmosphere")]

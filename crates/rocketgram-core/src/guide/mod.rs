@@ -26,6 +26,8 @@ pub mod monte_carlo;
 pub mod range;
 pub mod track;
 
+use std::sync::atomic::AtomicBool;
+
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -36,6 +38,7 @@ use crate::flight::{
 };
 use crate::motor::{ImpulseClass, Motor};
 use crate::rocket::{LaunchConditions, RocketDescription};
+use crate::stop;
 
 pub use monte_carlo::{MonteCarloOptions, MonteCarloSummary, Percentiles};
 pub use range::{ApexRange, Interval, RangeMethod};
@@ -545,6 +548,23 @@ pub fn guide(
     config: &FlightConfig,
     options: &GuideOptions,
 ) -> Result<GuideReport> {
+    guide_until(motors, rocket, launch, config, options, &stop::NEVER)
+}
+
+/// [`guide`], stopping with [`Error::Cancelled`] once `stop` is set: checked before each
+/// motor (with a Monte Carlo run of at most [`monte_carlo::MAX_SAMPLES`] samples, a motor
+/// takes at most a few seconds).
+///
+/// # Errors
+/// [`guide`]'s errors; [`Error::Cancelled`].
+pub fn guide_until(
+    motors: &[GuideMotor],
+    rocket: &RocketDescription,
+    launch: &LaunchConditions,
+    config: &FlightConfig,
+    options: &GuideOptions,
+    stop: &AtomicBool,
+) -> Result<GuideReport> {
     rocket.validate()?;
     launch.validate()?;
     options.limits.validate()?;
@@ -564,7 +584,10 @@ pub fn guide(
         config,
         options,
     };
-    let mut entries: Vec<GuideEntry> = motors.par_iter().map(|m| setup.entry(m)).collect();
+    let mut entries: Vec<GuideEntry> = motors
+        .par_iter()
+        .map(|m| stop::check(stop).map(|()| setup.entry(m)))
+        .collect::<Result<_>>()?;
     sort_entries(&mut entries, options.sort);
     let site = entries
         .iter()

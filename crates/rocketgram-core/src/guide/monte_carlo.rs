@@ -30,8 +30,10 @@ pub const DEFAULT_IMPULSE_FRACTION: f64 = 0.05;
 pub const DEFAULT_DELAY_TIME_S: f64 = 1.0;
 /// Temperatures sampled across the temperature range.
 pub const TEMPERATURE_LEVELS: usize = 15;
-/// Most samples of one run.
-pub const MAX_SAMPLES: usize = 10_000_000;
+/// Most samples of one run (per motor): 1e5 samples give the 5th and 95th percentiles to about
+/// 0.1 % of the spread, take about 40 bytes each and a few seconds per motor on two cores.
+/// Checked by `monte_carlo_samples_are_capped` in `tests/it/cli_limits.rs`.
+pub const MAX_SAMPLES: usize = 100_000;
 
 /// What a Monte Carlo run varies, besides the rocket's own `Cd` and mass uncertainties.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -77,7 +79,7 @@ impl MonteCarloOptions {
             })
         };
         if !(1..=MAX_SAMPLES).contains(&self.samples) {
-            return bad("Monte Carlo samples", self.samples as f64, "1 to 10000000");
+            return bad("Monte Carlo samples", self.samples as f64, "1 to 100000");
         }
         if let Some(f) = self.impulse_fraction
             && !(f.is_finite() && (0.0..1.0).contains(&f))
