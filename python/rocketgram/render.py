@@ -28,6 +28,7 @@ The result shows what matplotlib's own PDF output shows, page for page
 
 from __future__ import annotations
 
+import datetime
 import functools
 import math
 import os
@@ -42,7 +43,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TextIO
 
-from rocketgram._core import Nomogram, NomogramRecord, open_results
+from rocketgram._core import InvalidValueError, Nomogram, NomogramRecord, open_results
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -213,6 +214,34 @@ def _contents_row(page: int, nomo: Nomogram) -> tuple[str, ...]:
     )
 
 
+def creation_date() -> datetime.datetime:
+    """The creation date written into PDFs: ``$SOURCE_DATE_EPOCH`` (seconds since 1970, UTC)
+    when set, as reproducible builds do, so the same records give the same bytes; else now.
+
+    Raises
+    ------
+    InvalidValueError
+        ``$SOURCE_DATE_EPOCH`` is not a whole number of seconds >= 0.
+    """
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")
+    if epoch is None:
+        return datetime.datetime.now(datetime.timezone.utc).replace(microsecond=0)
+    try:
+        seconds = int(epoch)
+        if seconds < 0:
+            raise ValueError(epoch)
+        return datetime.datetime.fromtimestamp(seconds, datetime.timezone.utc)
+    except (ValueError, OverflowError, OSError):
+        raise InvalidValueError(
+            f"SOURCE_DATE_EPOCH = {epoch[:40]!r}: must be a whole number of seconds >= 0"
+        ) from None
+
+
+def _pdf_date(when: datetime.datetime) -> str:
+    """A PDF date string (ISO 32000 §7.9.4), UTC."""
+    return when.astimezone(datetime.timezone.utc).strftime("D:%Y%m%d%H%M%SZ")
+
+
 def render_pdf(
     records: Iterable[NomogramRecord | Nomogram],
     path: str | os.PathLike[str],
@@ -327,7 +356,12 @@ def render_pdf(
                 )
             else:
                 with PdfPages(
-                    temp_name, metadata={"Title": title, "Creator": "rocketgram"}
+                    temp_name,
+                    metadata={
+                        "Title": title,
+                        "Creator": "rocketgram",
+                        "CreationDate": creation_date(),
+                    },
                 ) as pdf:
                     contents(pdf)
                     for i, nomo in enumerate(nomos):
@@ -658,7 +692,9 @@ def _join(
         old = page.raw_get("/Contents")
         own = list(old.get_object()) if isinstance(old.get_object(), ArrayObject) else [old]
         page[NameObject("/Contents")] = ArrayObject([writer._add_object(prefix), *own])
-    writer.add_metadata({"/Title": title, "/Creator": "rocketgram"})
+    writer.add_metadata(
+        {"/Title": title, "/Creator": "rocketgram", "/CreationDate": _pdf_date(creation_date())}
+    )
     with open(out, "wb") as fh:
         writer.write(fh)
 
