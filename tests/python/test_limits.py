@@ -74,3 +74,21 @@ def test_ambiguity_error_names_no_cli_flag(catalog: rocketgram.Catalog) -> None:
     message = str(info.value)
     assert "--" not in message, message
     assert "manufacturer=" in message, message
+
+
+def test_pdf_is_reproducible_with_source_date_epoch(
+    j350w: rocketgram.Motor, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from rocketgram.render import render_pdf
+
+    nomo = rocketgram.nomogram(j350w, grid=16)
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1700000000")
+    first, second = tmp_path / "a.pdf", tmp_path / "b.pdf"
+    render_pdf([nomo], first, progress=False)
+    render_pdf([nomo], second, progress=False)
+    assert first.read_bytes() == second.read_bytes()
+    # 1700000000 s after 1970 is 2023-11-14 22:13:20 UTC.
+    assert b"D:20231114221320Z" in first.read_bytes()
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "yesterday")
+    with pytest.raises(exc.InvalidValueError, match="SOURCE_DATE_EPOCH"):
+        render_pdf([nomo], tmp_path / "c.pdf", progress=False)

@@ -131,18 +131,25 @@ mod process {
 
 /// In the plain binary: while `on`, SIGINT and SIGTERM are noted for [`process_signal`]
 /// (a second one ends the process); otherwise they end the process as usual.
+#[cfg(unix)]
 pub fn catch_process_signals(on: bool) {
-    #[cfg(unix)]
     process::catch(on);
-    #[cfg(not(unix))]
-    let _ = on;
 }
 
+/// Without POSIX signals: nothing is caught.
+#[cfg(not(unix))]
+pub fn catch_process_signals(_on: bool) {}
+
 /// The signal noted by [`catch_process_signals`], as its exit status.
+#[cfg(unix)]
 #[must_use]
 pub fn process_signal() -> Option<Exit> {
-    #[cfg(unix)]
-    return process::received();
-    #[cfg(not(unix))]
+    process::received()
+}
+
+/// Without POSIX signals: none.
+#[cfg(not(unix))]
+#[must_use]
+pub fn process_signal() -> Option<Exit> {
     None
 }
