@@ -324,6 +324,7 @@ def render_pdf(
 
     fig = Figure(figsize=A4_LANDSCAPE)
     FigureCanvasAgg(fig)
+    creation_date()  # a bad $SOURCE_DATE_EPOCH is refused before any work
     bar = _Progress(len(nomos), progress)
     fd, temp_name = tempfile.mkstemp(
         prefix=f".{target.name}.", suffix=".part", dir=target.parent

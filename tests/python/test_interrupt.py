@@ -78,7 +78,7 @@ def test_long_calls_raise_keyboard_interrupt(tmp_path: Path, call: str) -> None:
 
 def test_write_nomograms_interrupted_leaves_nothing(tmp_path: Path) -> None:
     code = SETUP + (
-        "cat.write_nomograms('all.mcap', manufacturer='AeroTech', threads=1, grid=96)\n"
+        "rocketgram.write_nomograms(cat, 'all.mcap', manufacturer='AeroTech', threads=1, grid=96)\n"
     )
     proc = _python(code, tmp_path)
     _, err, took = _stop(proc, signal.SIGINT)

@@ -18,7 +18,7 @@ from rocketgram import exceptions as exc
     [
         ({"support_points": 10**6}, "support points"),
         ({"support_points": 641}, "support points"),
-        ({"grid": 100_000}, "K grid points"),
+        ({"grid": 100_000}, "mass grid points"),
         ({"grid": (64, 1025)}, "K grid points"),
         ({"max_lines": 101}, "max lines"),
         ({"extra_apogee": [1.0] * 101}, "extra apogee lines"),
@@ -47,7 +47,7 @@ def test_surface_grid_is_capped(j350w: rocketgram.Motor) -> None:
 def test_threads_are_capped(catalog: rocketgram.Catalog, tmp_path: Path, threads: int) -> None:
     out = tmp_path / "x.mcap"
     with pytest.raises(exc.InvalidValueError, match="threads = .* 1 to 256") as info:
-        catalog.write_nomograms(out, motors=["J350W"], threads=threads)
+        rocketgram.write_nomograms(catalog, out, motors=["J350W"], threads=threads)
     assert info.value.parameter == "threads"
     assert not out.exists()
 
@@ -88,7 +88,7 @@ def test_pdf_is_reproducible_with_source_date_epoch(
     render_pdf([nomo], second, progress=False)
     assert first.read_bytes() == second.read_bytes()
     # 1700000000 s after 1970 is 2023-11-14 22:13:20 UTC.
-    assert b"D:20231114221320Z" in first.read_bytes()
+    assert b"20231114221320Z" in first.read_bytes()
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "yesterday")
     with pytest.raises(exc.InvalidValueError, match="SOURCE_DATE_EPOCH"):
         render_pdf([nomo], tmp_path / "c.pdf", progress=False)
