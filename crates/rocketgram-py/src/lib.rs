@@ -13,6 +13,7 @@ mod error;
 mod flight;
 mod flights;
 mod guide;
+mod interrupt;
 mod motor;
 mod nomogram;
 mod results;
