@@ -1,9 +1,13 @@
 //! Fuzzing of both parsers inside the normal test run: arbitrary text and mutations of valid
 //! files (characters and lines deleted, inserted, replaced; numbers swapped for junk) must give
-//! `Ok` or `Err`, never a panic, and every `Ok` must hold a usable curve.
+//! `Ok` or `Err`, never a panic, and every `Ok` must hold a usable curve. The results reader
+//! too: mutations of a small valid results file (bits flipped, bytes replaced, ranges deleted,
+//! duplicated or cut off, lengths overwritten with huge values) must give a reader error or the
+//! original contents, never a panic, an abort or other numbers.
 #![allow(clippy::unwrap_used)] // test helpers: a panic is the failure report
 
 use std::path::Path;
+use std::sync::OnceLock;
 
 use proptest::prelude::*;
 use rocketgram_io::MotorFile;
@@ -216,6 +220,132 @@ fn check_rse(text: &str) -> Result<(), TestCaseError> {
             prop_assert!(e.to_string().starts_with("fuzz.rse"), "{}", e);
             Ok(())
         }
+    }
+}
+
+/// A small valid results file (the handmade C7 motor on a 4 x 4 grid) and its contents.
+fn results_seed() -> &'static (Vec<u8>, rocketgram_io::results::Contents) {
+    static SEED: OnceLock<(Vec<u8>, rocketgram_io::results::Contents)> = OnceLock::new();
+    SEED.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let cat_dir = dir.path().join("cat/Test");
+        std::fs::create_dir_all(&cat_dir).unwrap();
+        std::fs::copy(crate::fixture("eng_basic.eng"), cat_dir.join("C7.eng")).unwrap();
+        let cat = rocketgram_io::catalog::Catalog::open(&dir.path().join("cat")).unwrap();
+        let options = rocketgram_core::nomogram::NomogramOptions {
+            mass_points: 4,
+            k_points: 4,
+            ..Default::default()
+        };
+        let record = rocketgram_io::compute::nomogram_record(
+            &cat.motors()[0],
+            &rocketgram_core::LaunchSite::default(),
+            &rocketgram_core::FlightConfig::default(),
+            &options,
+        )
+        .unwrap();
+        let path = dir.path().join("seed.mcap");
+        let mut w = rocketgram_io::results::NomogramWriter::create(&path).unwrap();
+        w.write(&record).unwrap();
+        w.finish().unwrap();
+        let contents = rocketgram_io::results::read_contents(&path).unwrap();
+        (std::fs::read(&path).unwrap(), contents)
+    })
+}
+
+/// One edit of a results file; positions are taken modulo its length.
+#[derive(Debug, Clone)]
+enum ByteMutation {
+    FlipBit(usize, u8),
+    Replace(usize, u8),
+    Delete(usize, usize),
+    Duplicate(usize, usize),
+    Truncate(usize),
+    /// Overwrite 8 bytes with a little-endian length.
+    HugeLength(usize, u64),
+}
+
+fn byte_mutation() -> impl Strategy<Value = ByteMutation> {
+    prop_oneof![
+        (any::<usize>(), 0u8..8).prop_map(|(i, b)| ByteMutation::FlipBit(i, b)),
+        (any::<usize>(), any::<u8>()).prop_map(|(i, b)| ByteMutation::Replace(i, b)),
+        (any::<usize>(), 1usize..64).prop_map(|(i, n)| ByteMutation::Delete(i, n)),
+        (any::<usize>(), 1usize..64).prop_map(|(i, n)| ByteMutation::Duplicate(i, n)),
+        any::<usize>().prop_map(ByteMutation::Truncate),
+        (
+            any::<usize>(),
+            prop::sample::select(vec![
+                u64::MAX,
+                1 << 62,
+                4_000_000_000_000_000_000,
+                1 << 40,
+                1 << 31
+            ])
+        )
+            .prop_map(|(i, n)| ByteMutation::HugeLength(i, n)),
+    ]
+}
+
+fn apply_bytes(bytes: &mut Vec<u8>, m: &ByteMutation) {
+    let n = bytes.len();
+    if n == 0 {
+        return;
+    }
+    match *m {
+        ByteMutation::FlipBit(i, b) => bytes[i % n] ^= 1 << b,
+        ByteMutation::Replace(i, b) => bytes[i % n] = b,
+        ByteMutation::Delete(i, k) => {
+            let s = i % n;
+            bytes.drain(s..(s + k).min(n));
+        }
+        ByteMutation::Duplicate(i, k) => {
+            let s = i % n;
+            let part = bytes[s..(s + k).min(n)].to_vec();
+            bytes.splice(s..s, part);
+        }
+        ByteMutation::Truncate(i) => bytes.truncate(i % n),
+        ByteMutation::HugeLength(i, len) => {
+            let s = i % n;
+            let e = (s + 8).min(n);
+            bytes[s..e].copy_from_slice(&len.to_le_bytes()[..e - s]);
+        }
+    }
+}
+
+fn check_results(bytes: &[u8]) -> Result<(), TestCaseError> {
+    let (seed, contents) = results_seed();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("fuzz.mcap");
+    std::fs::write(&path, bytes).unwrap();
+    let read = rocketgram_io::results::ResultsFile::open(&path)
+        .and_then(|f| Ok((f.contents()?, f.summary()?)));
+    match read {
+        Ok((c, _)) => prop_assert!(
+            c == *contents && bytes == seed.as_slice(),
+            "a changed file read without error"
+        ),
+        Err(e) => prop_assert!(e.to_string().contains("fuzz.mcap"), "{}", e),
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 500, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn results_mutated(ms in prop::collection::vec(byte_mutation(), 1..4)) {
+        let mut bytes = results_seed().0.clone();
+        for m in &ms {
+            apply_bytes(&mut bytes, m);
+        }
+        check_results(&bytes)?;
+    }
+
+    #[test]
+    fn results_arbitrary_bytes_after_the_magic(tail in prop::collection::vec(any::<u8>(), 0..512)) {
+        let mut bytes = b"\x89MCAP0\r\n".to_vec();
+        bytes.extend(tail);
+        check_results(&bytes)?;
     }
 }
 

@@ -955,3 +955,266 @@ fn main_with_exit_statuses() {
         Exit::Failure
     );
 }
+
+/// A results file of one real motor (Estes C6) on a 6 x 6 grid, and what it holds.
+fn small_results_file(path: &Path) -> rocketgram_io::results::Contents {
+    let options = NomogramOptions {
+        mass_points: 6,
+        k_points: 6,
+        ..NomogramOptions::default()
+    };
+    let motor = catalog().find_in("C6", Some("Estes")).unwrap();
+    let record = nomogram_record(
+        motor,
+        &LaunchSite::default(),
+        &FlightConfig::default(),
+        &options,
+    )
+    .unwrap();
+    write_all(path, std::slice::from_ref(&record));
+    read_contents(path).unwrap()
+}
+
+/// Whether `e` is one of the reader's refusals of a file (`ResultsFileError` in Python).
+fn is_refusal(e: &Error) -> bool {
+    matches!(
+        e,
+        Error::NotMcap { .. }
+            | Error::ResultsCorrupt { .. }
+            | Error::ResultsRead { .. }
+            | Error::NoSummary { .. }
+            | Error::WrongChannel { .. }
+            | Error::SchemaVersion { .. }
+            | Error::MalformedRecord { .. }
+            | Error::InvalidRecord { .. }
+    )
+}
+
+/// Opens, reads every record and the summary of `path`.
+fn read_everything(
+    path: &Path,
+) -> rocketgram_io::Result<(
+    rocketgram_io::results::Contents,
+    rocketgram_io::results::FileSummary,
+)> {
+    let file = ResultsFile::open(path)?;
+    Ok((file.contents()?, file.summary()?))
+}
+
+/// Issue 14, items 1 and 2: a flipped bit once aborted the process (an allocation of a size
+/// read from a corrupt zstd chunk) or decoded to other numbers (chunk CRCs were not checked).
+/// Every bit of the first 512 bytes of the chunk and a seeded sample of 3000 bits of the whole
+/// file are flipped one at a time: each flip must be refused with a reader error (the data
+/// section, summary and chunk CRCs cover every byte), never abort, never read as other numbers.
+#[test]
+fn every_bit_flip_of_a_results_file_is_refused_or_harmless() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("small.mcap");
+    let original = small_results_file(&path);
+    let summary = ResultsFile::open(&path).unwrap().summary().unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let chunk = mcap::Summary::read(&bytes).unwrap().unwrap().chunk_indexes[0].clone();
+    let chunk_start = chunk.chunk_start_offset as usize;
+    let chunk_end = chunk_start + chunk.chunk_length as usize;
+    let mut bits: Vec<usize> = (chunk_start * 8..(chunk_start + 512).min(chunk_end) * 8).collect();
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    for _ in 0..3000 {
+        // xorshift64*
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        let r = state.wrapping_mul(0x2545_F491_4F6C_DD1D);
+        bits.push((r % (bytes.len() as u64 * 8)) as usize);
+    }
+    let flipped = dir.path().join("flipped.mcap");
+    let (mut refused, mut harmless) = (0, 0);
+    let mut chunk_named = 0;
+    for &bit in &bits {
+        let mut b = bytes.clone();
+        b[bit / 8] ^= 1 << (bit % 8);
+        std::fs::write(&flipped, &b).unwrap();
+        match read_everything(&flipped) {
+            Ok((contents, s)) => {
+                assert!(
+                    contents == original && s == summary,
+                    "bit {bit} (byte {}) decodes to other contents",
+                    bit / 8
+                );
+                harmless += 1;
+            }
+            Err(e) => {
+                assert!(is_refusal(&e), "bit {bit}: not a reader error: {e:?}");
+                if matches!(e, Error::ResultsCorrupt { .. }) {
+                    chunk_named += 1;
+                }
+                refused += 1;
+            }
+        }
+    }
+    assert_eq!(refused + harmless, bits.len());
+    // Every byte is under a CRC, so nothing is harmless, and all but the magic is caught by the
+    // integrity check.
+    assert_eq!(harmless, 0, "{harmless} flips read as the original");
+    assert!(
+        chunk_named > bits.len() * 9 / 10,
+        "{chunk_named} of {refused}"
+    );
+}
+
+/// The CRCs name what they cover: the data section CRC for any byte of the data section; a
+/// chunk's own CRC, naming the chunk, in a file without a data section CRC; the summary CRC.
+#[test]
+fn crc_mismatches_name_the_data_section_the_chunk_and_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("small.mcap");
+    small_results_file(&path);
+    let bytes = std::fs::read(&path).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let chunk = &summary.chunk_indexes[0];
+    let flipped = dir.path().join("flipped.mcap");
+    let error = |b: &[u8]| {
+        std::fs::write(&flipped, b).unwrap();
+        read_everything(&flipped).unwrap_err()
+    };
+    // A byte of the chunk's compressed data, near its end.
+    let in_chunk = (chunk.chunk_start_offset + chunk.chunk_length - 8) as usize;
+    let mut b = bytes.clone();
+    b[in_chunk] ^= 0x10;
+    let e = error(&b);
+    assert!(
+        matches!(
+            &e,
+            Error::ResultsCorrupt {
+                place: rocketgram_io::Place::DataSection,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("data section: CRC mismatch"), "{e}");
+
+    // Footer: opcode, length, summary start (8), summary offset start (8), CRC (4); magic (8).
+    let footer = bytes.len() - 8 - 29;
+    let summary_start =
+        u64::from_le_bytes(bytes[footer + 9..footer + 17].try_into().unwrap()) as usize;
+    // The data end record (opcode 0x0f, length 4, CRC) right before the summary: CRC 0 means
+    // "not available", so only the chunk's own CRC is left to catch a flip. Some flips zstd
+    // itself detects ("Data corruption detected"); the others decode to other bytes, which
+    // the chunk CRC must catch, naming the chunk.
+    let data_end = summary_start - 13;
+    assert_eq!(bytes[data_end], 0x0f);
+    let (mut by_crc, mut by_zstd) = (0, 0);
+    let compressed_end = (chunk.chunk_start_offset + chunk.chunk_length) as usize;
+    for at in compressed_end - 200..compressed_end {
+        let mut b = bytes.clone();
+        b[data_end + 9..data_end + 13].copy_from_slice(&[0; 4]);
+        b[at] ^= 0x10;
+        let e = error(&b);
+        assert!(
+            matches!(&e, Error::ResultsCorrupt { place: rocketgram_io::Place::Chunk { index: 0, offset }, .. }
+                if *offset == chunk.chunk_start_offset),
+            "byte {at}: {e:?}"
+        );
+        let e = e.to_string();
+        assert!(
+            e.contains(&format!("chunk 0 (at byte {})", chunk.chunk_start_offset)),
+            "{e}"
+        );
+        if e.contains("CRC mismatch") {
+            by_crc += 1;
+        } else {
+            by_zstd += 1;
+        }
+    }
+    assert!(
+        by_crc > 0,
+        "{by_crc} flips caught by the chunk CRC, {by_zstd} by zstd"
+    );
+
+    // A byte of the summary (the first channel's topic is in it).
+    let mut b = bytes.clone();
+    b[summary_start + 20] ^= 0x01;
+    let e = error(&b);
+    assert!(
+        matches!(
+            &e,
+            Error::ResultsCorrupt {
+                place: rocketgram_io::Place::Summary,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+}
+
+/// Sizes read from a file never make the reader allocate them: a record inside a chunk
+/// claiming 2^62 bytes (the abort of issue 14, item 1, in a file without CRCs to catch it) and
+/// a chunk claiming more than `MAX_CHUNK_BYTES` uncompressed are refused, naming the chunk.
+#[test]
+fn a_chunk_claiming_more_than_the_limit_is_refused_before_allocating() {
+    use rocketgram_io::results::MAX_CHUNK_BYTES;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("plain.mcap");
+    let payload = serde_json::to_vec(&serde_json::json!({"marker": "PAYLOAD-MARKER"})).unwrap();
+    {
+        let mut w = mcap::WriteOptions::new()
+            .compression(None)
+            .calculate_chunk_crcs(false)
+            .calculate_data_section_crc(false)
+            .create(std::io::BufWriter::new(
+                std::fs::File::create(&path).unwrap(),
+            ))
+            .unwrap();
+        let schema = serde_json::to_vec(&record_schema()).unwrap();
+        let sid = w.add_schema(SCHEMA_NAME, "jsonschema", &schema).unwrap();
+        let cid = w
+            .add_channel(sid, NOMOGRAM_TOPIC, MESSAGE_ENCODING, &Default::default())
+            .unwrap();
+        let header = mcap::records::MessageHeader {
+            channel_id: cid,
+            sequence: 0,
+            log_time: 0,
+            publish_time: 0,
+        };
+        w.write_to_known_channel(&header, &payload).unwrap();
+        w.finish().unwrap();
+    }
+    let bytes = std::fs::read(&path).unwrap();
+    let chunk = mcap::Summary::read(&bytes).unwrap().unwrap().chunk_indexes[0].clone();
+    let marker = bytes
+        .windows(14)
+        .position(|w| w == b"PAYLOAD-MARKER")
+        .unwrap();
+    let data = marker - b"{\"marker\":\"".len();
+    // Message record: opcode, length (8), channel (2), sequence (4), log and publish time (16).
+    let record = data - 22 - 9;
+    assert_eq!(bytes[record], 0x05);
+    let patched = dir.path().join("patched.mcap");
+    let refusal = |b: &[u8]| {
+        std::fs::write(&patched, b).unwrap();
+        read_everything(&patched).unwrap_err()
+    };
+
+    let mut b = bytes.clone();
+    b[record + 1..record + 9].copy_from_slice(&(1u64 << 62).to_le_bytes());
+    let e = refusal(&b);
+    assert!(
+        matches!(&e, Error::ResultsCorrupt { place: rocketgram_io::Place::Chunk { index: 0, offset }, .. }
+            if *offset == chunk.chunk_start_offset),
+        "{e:?}"
+    );
+
+    // Chunk header: start and end time (16 bytes), then the uncompressed size.
+    let size_at = chunk.chunk_start_offset as usize + 9 + 16;
+    for claimed in [MAX_CHUNK_BYTES as u64 + 1, 4_000_000_000_000_000_000] {
+        let mut b = bytes.clone();
+        b[size_at..size_at + 8].copy_from_slice(&claimed.to_le_bytes());
+        let e = refusal(&b).to_string();
+        assert!(
+            e.contains(&format!("chunk 0 (at byte {})", chunk.chunk_start_offset))
+                && e.contains(&format!("claims {claimed} uncompressed bytes"))
+                && e.contains(&MAX_CHUNK_BYTES.to_string()),
+            "{e}"
+        );
+    }
+}

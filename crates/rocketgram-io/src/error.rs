@@ -111,6 +111,18 @@ pub enum Error {
         /// The MCAP error.
         source: mcap::McapError,
     },
+    /// A results file fails an integrity check: a CRC that does not match, a size beyond the
+    /// file or beyond [`MAX_CHUNK_BYTES`](crate::results::MAX_CHUNK_BYTES), a record that does
+    /// not parse (test `every_bit_flip_of_a_results_file_is_refused_or_harmless`).
+    #[error("{}: corrupt results file: {place}: {problem}", path.display())]
+    ResultsCorrupt {
+        /// The results file.
+        path: PathBuf,
+        /// Where in the file.
+        place: Place,
+        /// What is wrong.
+        problem: String,
+    },
     /// A results file has no summary section.
     #[error("{}: the MCAP file has no summary section", path.display())]
     NoSummary {
@@ -176,6 +188,21 @@ pub enum Error {
         step: WriteStep,
         /// The MCAP error.
         source: mcap::McapError,
+    },
+    /// A record too large for a results file (more than
+    /// [`MAX_RECORD_BYTES`](crate::results::MAX_RECORD_BYTES) once encoded).
+    #[error(
+        "{}: a record of {bytes} bytes is more than the {limit} a results file holds; use a \
+         coarser grid",
+        path.display()
+    )]
+    RecordTooLarge {
+        /// The results file.
+        path: PathBuf,
+        /// The encoded record's size.
+        bytes: usize,
+        /// [`MAX_RECORD_BYTES`](crate::results::MAX_RECORD_BYTES).
+        limit: usize,
     },
     /// A nomogram record holds a non-finite number (JSON has none), so it is not written.
     #[error(
@@ -246,20 +273,58 @@ impl std::fmt::Display for MessageAt {
 /// What the reader was doing when the MCAP layer failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ReadStep {
-    /// Starting to read the messages.
-    Open,
     /// Reading the summary section.
     Summary,
-    /// Reading the message after this many nomogram messages.
-    After(usize),
 }
 
 impl std::fmt::Display for ReadStep {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Self::Open => f.write_str("not a readable MCAP file"),
             Self::Summary => f.write_str("unreadable MCAP summary"),
-            Self::After(n) => write!(f, "corrupt MCAP data after message {n}"),
+        }
+    }
+}
+
+/// Where in a results file an integrity check failed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Place {
+    /// A top-level record, by the byte offset of its opcode (the opcode if the file has it).
+    Record {
+        /// Byte offset in the file.
+        offset: u64,
+        /// The record's opcode.
+        opcode: Option<u8>,
+    },
+    /// A chunk, by its 0-based index and the byte offset of its record.
+    Chunk {
+        /// 0-based index among the file's chunks.
+        index: usize,
+        /// Byte offset in the file.
+        offset: u64,
+    },
+    /// The data section as a whole (its CRC).
+    DataSection,
+    /// The summary section and the footer.
+    Summary,
+    /// The end of the file.
+    End,
+}
+
+impl std::fmt::Display for Place {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Record {
+                offset,
+                opcode: Some(op),
+            } => write!(f, "record (opcode {op:#04x}) at byte {offset}"),
+            Self::Record {
+                offset,
+                opcode: None,
+            } => write!(f, "record at byte {offset}"),
+            Self::Chunk { index, offset } => write!(f, "chunk {index} (at byte {offset})"),
+            Self::DataSection => f.write_str("data section"),
+            Self::Summary => f.write_str("summary section"),
+            Self::End => f.write_str("end of the file"),
         }
     }
 }

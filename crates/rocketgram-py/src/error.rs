@@ -346,6 +346,8 @@ impl PyRocketgramError {
                 IoE::Io { path, source } => os_error(path, source),
                 IoE::NotMcap { path }
                 | IoE::ResultsRead { path, .. }
+                | IoE::ResultsCorrupt { path, .. }
+                | IoE::RecordTooLarge { path, .. }
                 | IoE::NoSummary { path }
                 | IoE::WrongChannel { path, .. }
                 | IoE::SchemaVersion { path, .. }

@@ -29,6 +29,7 @@
 //! their JSON Schemas), [`writer`] and [`reader`]. Records are computed by
 //! [`crate::compute::nomogram_record`].
 
+mod integrity;
 pub mod reader;
 pub mod record;
 pub mod schema;
@@ -64,3 +65,15 @@ pub const MESSAGE_ENCODING: &str = "json";
 pub const SCHEMA_ENCODING: &str = "jsonschema";
 /// Chunk compression.
 pub const COMPRESSION: &str = "zstd";
+/// Uncompressed bytes at which the writer closes a chunk (after the record that crosses it).
+pub const CHUNK_TARGET_BYTES: u64 = 1 << 20;
+/// The largest encoded record the writer writes, 256 MiB; a larger one is refused with
+/// [`Error::RecordTooLarge`](crate::Error::RecordTooLarge), so every file written is readable
+/// within [`MAX_CHUNK_BYTES`].
+pub const MAX_RECORD_BYTES: usize = 256 << 20;
+/// The largest uncompressed chunk (and record) a reader accepts: [`MAX_RECORD_BYTES`] plus two
+/// chunk targets (the records before the one that crosses the target, the schemas). A chunk
+/// claiming more is refused before anything is allocated, and no size read from a file makes
+/// the reader allocate more than this (test
+/// `a_chunk_claiming_more_than_the_limit_is_refused_before_allocating`).
+pub const MAX_CHUNK_BYTES: usize = MAX_RECORD_BYTES + 2 * (CHUNK_TARGET_BYTES as usize);

@@ -2,12 +2,14 @@
 //! messages decoded one at a time, each checked for its channel, schema version and content).
 
 use std::collections::BTreeMap;
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use super::READS_VERSIONS;
+use super::integrity::{self, MCAP_MAGIC, MessageWalk, TopRecord};
 use super::record::{FailureRecord, NomogramRecord};
 use super::schema::{RecordKind, reads_version};
 use crate::error::{Error, MessageAt, ReadStep, Result};
@@ -46,34 +48,53 @@ pub struct FileSummary {
     pub uncompressed_bytes: u64,
 }
 
-/// A results file read into memory; records are decoded one at a time.
+/// A results file read into memory and checked ([`ResultsFile::open`]); records are decoded
+/// one at a time.
 #[derive(Debug)]
 pub struct ResultsFile {
     path: PathBuf,
     bytes: Vec<u8>,
+    /// The top-level records of the data section.
+    data: Vec<TopRecord>,
 }
 
-/// The MCAP magic every file starts with.
-const MCAP_MAGIC: &[u8] = b"\x89MCAP0\r\n";
-
 impl ResultsFile {
-    /// Reads `path` and checks that it is an MCAP file.
+    /// Reads `path`, checks that it starts with the MCAP magic before reading the rest, then
+    /// checks its structure and its data section and summary CRCs (chunk CRCs are checked as
+    /// [`ResultsFile::records`] reads each chunk).
     ///
     /// # Errors
-    /// [`Error::Io`] if it cannot be read; [`Error::NotMcap`] if it is not an MCAP file.
+    /// [`Error::Io`] if it cannot be read; [`Error::NotMcap`] if it is not an MCAP file;
+    /// [`Error::ResultsCorrupt`] if a length runs past the end of the file or a CRC does not
+    /// match (test `every_bit_flip_of_a_results_file_is_refused_or_harmless`).
     pub fn open(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        let io_err = |source| Error::Io {
             path: path.to_owned(),
             source,
-        })?;
-        if !bytes.starts_with(MCAP_MAGIC) {
+        };
+        let mut file = std::fs::File::open(path).map_err(io_err)?;
+        let mut magic = [0; MCAP_MAGIC.len()];
+        let starts_mcap = match file.read_exact(&mut magic) {
+            Ok(()) => magic == MCAP_MAGIC,
+            Err(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => false,
+            Err(e) => return Err(io_err(e)),
+        };
+        if !starts_mcap {
             return Err(Error::NotMcap {
                 path: path.to_owned(),
             });
         }
+        let mut bytes = magic.to_vec();
+        file.read_to_end(&mut bytes).map_err(io_err)?;
+        let data = integrity::check(&bytes).map_err(|(place, problem)| Error::ResultsCorrupt {
+            path: path.to_owned(),
+            place,
+            problem,
+        })?;
         Ok(Self {
             path: path.to_owned(),
             bytes,
+            data,
         })
     }
 
@@ -138,20 +159,15 @@ impl ResultsFile {
     /// way ([`Records::failures`]) and messages on other topics skipped.
     ///
     /// # Errors
-    /// [`Error::ResultsRead`] if the file is not a readable MCAP file. Each item:
-    /// [`Error::ResultsRead`] for corrupt data, [`Error::WrongChannel`],
+    /// None today (the file was checked by [`ResultsFile::open`]). Each item:
+    /// [`Error::ResultsCorrupt`] for a chunk whose CRC does not match or a record that does
+    /// not parse, naming the chunk, [`Error::WrongChannel`],
     /// [`Error::SchemaVersion`], [`Error::MalformedRecord`] or [`Error::InvalidRecord`],
     /// naming the message index and motor (test `reader_errors_name_the_file_message_and_motor`).
     pub fn records(&self) -> Result<Records<'_>> {
-        let stream =
-            mcap::MessageStream::new(&self.bytes).map_err(|source| Error::ResultsRead {
-                path: self.path.clone(),
-                step: ReadStep::Open,
-                source,
-            })?;
         Ok(Records {
             path: &self.path,
-            stream,
+            stream: MessageWalk::new(&self.bytes, &self.data),
             index: 0,
             failed: false,
             failures: Vec::new(),
@@ -184,7 +200,7 @@ pub struct Contents {
 /// Iterator over the records of a [`ResultsFile`].
 pub struct Records<'a> {
     path: &'a Path,
-    stream: mcap::MessageStream<'a>,
+    stream: MessageWalk<'a>,
     index: usize,
     failed: bool,
     failures: Vec<FailureRecord>,
@@ -320,12 +336,12 @@ impl Iterator for Records<'_> {
         loop {
             let message = match self.stream.next()? {
                 Ok(m) => m,
-                Err(source) => {
+                Err((place, problem)) => {
                     self.failed = true;
-                    return Some(Err(Error::ResultsRead {
+                    return Some(Err(Error::ResultsCorrupt {
                         path: self.path.to_owned(),
-                        step: ReadStep::After(self.index),
-                        source,
+                        place,
+                        problem,
                     }));
                 }
             };

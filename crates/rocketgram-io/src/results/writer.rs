@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use super::record::{EncodedRecord, FailureRecord, NomogramRecord};
 use super::schema::RecordKind;
-use super::{MESSAGE_ENCODING, SCHEMA_ENCODING};
+use super::{CHUNK_TARGET_BYTES, MAX_RECORD_BYTES, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use crate::error::{Error, MessageAt, Result, WriteStep};
 
 /// Where a record went in the file.
@@ -105,6 +105,7 @@ impl NomogramWriter {
             // Single-threaded zstd: the rayon pool already uses every core, and the output
             // does not depend on the machine.
             .compression_threads(0)
+            .chunk_size(Some(CHUNK_TARGET_BYTES))
             // Level 1: the one writing thread compresses while the workers compute, and level 1
             // gives the size of the default level 3 in half the time (benches/README.md).
             .compression_level(1);
@@ -166,8 +167,16 @@ impl NomogramWriter {
     /// Appends one record encoded beforehand ([`NomogramRecord::encode`]).
     ///
     /// # Errors
+    /// [`Error::RecordTooLarge`] for a record of more than [`MAX_RECORD_BYTES`];
     /// [`Error::ResultsWrite`] for a failed write.
     pub fn write_encoded(&mut self, record: &EncodedRecord) -> Result<WrittenMessage> {
+        if record.data.len() > MAX_RECORD_BYTES {
+            return Err(Error::RecordTooLarge {
+                path: self.path.clone(),
+                bytes: record.data.len(),
+                limit: MAX_RECORD_BYTES,
+            });
+        }
         let index = self.messages;
         let at = MessageAt {
             kind: RecordKind::Nomogram,
