@@ -621,3 +621,114 @@ fn cli_check_fails_on_a_rejected_file() {
     assert!(text.contains("rejected            1"), "{text}");
     assert!(text.contains(&*bad.to_string_lossy()), "{text}");
 }
+
+/// Issue 14, item 7: links below a catalogue folder are not followed (ten `lN -> .` links once
+/// made `catalog check` run for minutes, `self -> .` plus `up -> ..` counted one file as 54
+/// curves), motor-named entries that are not regular files are skipped with a reason (a FIFO
+/// blocked the load forever, a link to `/dev/zero` read until memory ran out), and a motor file
+/// larger than `MAX_MOTOR_FILE_BYTES` is refused after reading one byte more than that.
+#[cfg(unix)]
+#[test]
+fn non_regular_files_and_links_are_skipped_and_large_files_capped() {
+    use rocketgram_io::SkipReason;
+    use rocketgram_io::motor_file::{MAX_MOTOR_FILE_BYTES, read_motor_file};
+    use std::os::unix::fs::symlink;
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path().join("cat");
+    let test = root.join("Test");
+    std::fs::create_dir_all(&test).unwrap();
+    std::fs::copy(crate::fixture("eng_basic.eng"), test.join("C7.eng")).unwrap();
+    symlink(".", test.join("self")).unwrap();
+    symlink("..", test.join("up")).unwrap();
+    for n in 0..10 {
+        symlink(".", root.join(format!("l{n}"))).unwrap();
+    }
+    symlink("/dev/zero", test.join("zero.eng")).unwrap();
+    symlink("C7.eng", test.join("again.eng")).unwrap();
+    let fifo = test.join("x.eng");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let big = test.join("big.eng");
+    let mut text = std::fs::read(crate::fixture("eng_basic.eng")).unwrap();
+    text.resize(MAX_MOTOR_FILE_BYTES as usize + 1, b'\n');
+    std::fs::write(&big, &text).unwrap();
+
+    // In a thread, so a walk that blocks fails the test instead of hanging it.
+    let (tx, rx) = std::sync::mpsc::channel();
+    let dir = root.clone();
+    std::thread::spawn(move || tx.send(Catalog::open(&dir)).unwrap());
+    let cat = rx
+        .recv_timeout(std::time::Duration::from_secs(60))
+        .expect("the catalogue loads within a minute")
+        .unwrap();
+    let curves: usize = cat.motors().iter().map(|m| m.curves().len()).sum();
+    assert_eq!((cat.motors().len(), curves), (1, 1));
+    let stats = cat.stats();
+    assert_eq!((stats.motor_files, stats.loaded), (2, 1), "{stats:?}");
+
+    let mut rejected: Vec<(String, String)> = cat
+        .rejected()
+        .iter()
+        .map(|r| {
+            let name = r.path.strip_prefix(&root).unwrap().display().to_string();
+            let why = match &r.error {
+                Error::Skipped {
+                    reason: SkipReason::Link,
+                    ..
+                } => "link".to_owned(),
+                Error::Skipped {
+                    reason: SkipReason::NotRegular(what),
+                    ..
+                } => (*what).to_owned(),
+                Error::TooLarge { limit, .. } => format!("larger than {limit}"),
+                e => format!("{e:?}"),
+            };
+            (name, why)
+        })
+        .collect();
+    rejected.sort();
+    let mut expected: Vec<(String, String)> = (0..10)
+        .map(|n| (format!("l{n}"), "link".to_owned()))
+        .chain(
+            [
+                ("Test/again.eng", "link".to_owned()),
+                (
+                    "Test/big.eng",
+                    format!("larger than {MAX_MOTOR_FILE_BYTES}"),
+                ),
+                ("Test/self", "link".to_owned()),
+                ("Test/up", "link".to_owned()),
+                ("Test/x.eng", "a FIFO".to_owned()),
+                ("Test/zero.eng", "link".to_owned()),
+            ]
+            .map(|(a, b)| (a.to_owned(), b)),
+        )
+        .collect();
+    expected.sort();
+    assert_eq!(rejected, expected);
+    let message = cat
+        .rejected()
+        .iter()
+        .find(|r| r.path == fifo)
+        .unwrap()
+        .error
+        .to_string();
+    assert!(
+        message.contains("x.eng") && message.contains("a FIFO, not a regular file"),
+        "{message}"
+    );
+
+    // Read directly, a link is followed to what it names: a device or a FIFO is refused
+    // without reading (or opening) it.
+    for (path, what) in [(test.join("zero.eng"), "a device"), (fifo, "a FIFO")] {
+        let e = read_motor_file(&path).unwrap_err();
+        assert!(
+            matches!(e, Error::Skipped { reason: SkipReason::NotRegular(w), .. } if w == what),
+            "{e:?}"
+        );
+    }
+    assert_eq!(read_motor_file(&test.join("again.eng")).unwrap().name, "C7");
+}

@@ -902,3 +902,60 @@ fn twins(parsed: &Parsed) {
     // `1000` 14, `p` 2, `P-` 2 times: all of them must read as plugged.
     assert!(both_plugged >= 166 + 95 + 38 + 35 + 30 + 14 + 2 + 2 + 2 + 2);
 }
+
+/// Issue 14, item 12: a UTF-8 byte-order mark before the header (Windows editors write one)
+/// was read as part of the name, "header field 2 is missing"; it is accepted in `.eng` and
+/// `.rse` files, read or parsed. A UTF-16 file is refused naming its encoding.
+#[test]
+fn a_byte_order_mark_is_accepted_and_utf16_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let basic = std::fs::read_to_string(fixture("eng_basic.eng")).unwrap();
+    // Header first, as most files have it: the mark then sits before the motor's name.
+    let body: String = basic
+        .lines()
+        .filter(|l| !l.starts_with(';'))
+        .map(|l| format!("{l}\r\n"))
+        .collect();
+    let eng = dir.path().join("bom.eng");
+    std::fs::write(&eng, format!("\u{feff}{body}")).unwrap();
+    assert_basic(&read_motor_file(&eng).unwrap());
+    assert_basic(&parse_eng(&format!("\u{feff}{body}"), &eng).unwrap());
+
+    let rse_text = std::fs::read_to_string(fixture("rse_basic.rse")).unwrap();
+    let rse = dir.path().join("bom.rse");
+    std::fs::write(&rse, format!("\u{feff}{rse_text}")).unwrap();
+    let with_mark = read_motor_file(&rse).unwrap();
+    let without = read("rse_basic.rse");
+    assert_eq!(
+        (points(&with_mark), with_mark.name),
+        (points(&without), without.name)
+    );
+
+    for (bytes, encoding) in [
+        (
+            [&[0xFF, 0xFE][..], &utf16(&body, u16::to_le_bytes)].concat(),
+            "UTF-16 (little-endian)",
+        ),
+        (
+            [&[0xFE, 0xFF][..], &utf16(&body, u16::to_be_bytes)].concat(),
+            "UTF-16 (big-endian)",
+        ),
+        (
+            utf16(&body, u16::to_le_bytes),
+            "UTF-16 (little-endian, without byte-order mark)",
+        ),
+    ] {
+        let path = dir.path().join("wide.eng");
+        std::fs::write(&path, bytes).unwrap();
+        let e = read_motor_file(&path).unwrap_err();
+        assert!(
+            matches!(&e, Error::Parse { location: Location::File, reason, .. }
+                if reason.contains(encoding) && reason.contains("save it as UTF-8")),
+            "{e:?}"
+        );
+    }
+}
+
+fn utf16(text: &str, bytes: fn(u16) -> [u8; 2]) -> Vec<u8> {
+    text.encode_utf16().flat_map(bytes).collect()
+}

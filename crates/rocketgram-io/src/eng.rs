@@ -60,6 +60,8 @@ pub fn parse_eng(text: &str, path: &Path) -> Result<MotorFile> {
 /// # Errors
 /// [`Error::Parse`] with the line and the field.
 pub fn parse_eng_entries(text: &str, path: &Path) -> Result<Vec<MotorFile>> {
+    // A byte-order mark (Windows editors write one) is no part of the header.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let text = text.replace("\r\n", "\n").replace('\r', "\n");
     let mut entries = Vec::new();
     let mut current: Option<Entry> = None;

@@ -53,6 +53,23 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// A catalogue entry or motor file that is not read: a link below the catalogue folder, or
+    /// not a regular file.
+    #[error("{}: skipped: {reason}", path.display())]
+    Skipped {
+        /// The entry.
+        path: PathBuf,
+        /// Why.
+        reason: SkipReason,
+    },
+    /// A motor file larger than [`MAX_MOTOR_FILE_BYTES`](crate::motor_file::MAX_MOTOR_FILE_BYTES).
+    #[error("{}: more than {limit} bytes, too large for a motor file; not read", path.display())]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// The limit, bytes.
+        limit: u64,
+    },
     /// A JSON metadata file is malformed.
     #[error("{}: invalid JSON: {source}", path.display())]
     Json {
@@ -266,6 +283,55 @@ impl std::fmt::Display for MessageAt {
         match &self.motor {
             Some(m) => write!(f, " (motor {m})"),
             None => Ok(()),
+        }
+    }
+}
+
+/// Why a catalogue entry is not read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SkipReason {
+    /// A symbolic link below the catalogue folder: links are not followed, so a catalogue walk
+    /// never loops, never counts a file twice and never reads outside the folder.
+    Link,
+    /// Not a regular file: reading a FIFO blocks, reading a device may never end.
+    NotRegular(&'static str),
+}
+
+impl SkipReason {
+    /// The reason for an entry of type `t`, which is not a regular file.
+    #[must_use]
+    pub fn not_regular(t: &std::fs::FileType) -> Self {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::FileTypeExt;
+            if t.is_fifo() {
+                return Self::NotRegular("a FIFO");
+            }
+            if t.is_socket() {
+                return Self::NotRegular("a socket");
+            }
+            if t.is_block_device() || t.is_char_device() {
+                return Self::NotRegular("a device");
+            }
+        }
+        if t.is_dir() {
+            Self::NotRegular("a folder")
+        } else if t.is_symlink() {
+            Self::Link
+        } else {
+            Self::NotRegular("not a regular file")
+        }
+    }
+}
+
+impl std::fmt::Display for SkipReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Link => f.write_str(
+                "a symbolic link (links inside a catalogue are not followed, so the walk cannot \
+                 loop or leave the folder)",
+            ),
+            Self::NotRegular(what) => write!(f, "{what}, not a regular file"),
         }
     }
 }

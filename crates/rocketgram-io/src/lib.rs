@@ -38,6 +38,6 @@ pub mod results;
 pub mod rse;
 pub mod units;
 
-pub use error::{Error, Location, MessageAt, Place, ReadStep, Result, WriteStep};
+pub use error::{Error, Location, MessageAt, Place, ReadStep, Result, SkipReason, WriteStep};
 pub use motor_file::read_motor_file;
 pub use parsed::{FileFormat, MotorFile, Warning, WarningKind};

@@ -36,6 +36,7 @@ const MASS_START_TOLERANCE: f64 = 0.01;
 /// [`Error::Parse`] with the element and its line ([`Location::Element`]), or the line of an XML
 /// syntax error ([`Location::Line`]).
 pub fn parse_rse(text: &str, path: &Path) -> Result<MotorFile> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let doc = Document::parse(text).map_err(|e| {
         Error::parse(
             path,

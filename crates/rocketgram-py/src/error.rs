@@ -367,6 +367,11 @@ impl PyRocketgramError {
                 },
                 // The engine's numbers: a non-finite value is a numerical failure.
                 IoE::NonFinite { .. } => (Class::Integration, Args::Message(message)),
+                // A catalogue entry that is not a motor file one can read.
+                IoE::Skipped { path, .. } | IoE::TooLarge { path, .. } => {
+                    attrs.extend(catalog_attrs(py, path, None)?);
+                    (Class::Catalog, Args::Message(message))
+                }
                 IoE::NoCatalog { dir, .. } => {
                     attrs.extend(catalog_attrs(py, dir, None)?);
                     (Class::Catalog, Args::Message(message))

@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, SkipReason};
 use crate::lookup::{norm_manufacturer, norm_name};
 use crate::metadata::{
     self, ManufacturerMeta, ManufacturersFile, MotorMeta, MotorsFile, SimfileMeta, SimfilesFile,
@@ -256,7 +256,10 @@ impl Catalog {
 
 /// All `.eng` / `.rse` files below `root` (sorted), each with its manufacturer folder (the first
 /// path component below `root`; empty for files directly in `root`). Hidden entries are skipped;
-/// unreadable subfolders are reported in `rejected`.
+/// unreadable subfolders are reported in `rejected`, and so are symbolic links (never followed:
+/// the walk cannot loop, count a file twice or leave `root`) and motor-named entries that are
+/// not regular files (a FIFO would block the load, a device never end it); test
+/// `catalog::non_regular_files_and_links_are_skipped_and_large_files_capped`.
 fn collect_motor_files(
     root: &Path,
     rejected: &mut Vec<Rejected>,
@@ -264,6 +267,10 @@ fn collect_motor_files(
     const MAX_DEPTH: usize = 8;
     let mut found = Vec::new();
     let mut stack: Vec<(PathBuf, String, usize)> = vec![(root.to_owned(), String::new(), 0)];
+    let skip = |path: PathBuf, reason| Rejected {
+        path: path.clone(),
+        error: Error::Skipped { path, reason },
+    };
     while let Some((dir, folder, depth)) = stack.pop() {
         let entries = match std::fs::read_dir(&dir) {
             Ok(e) => e,
@@ -282,17 +289,30 @@ fn collect_motor_files(
                 continue;
             }
             let path = entry.path();
-            if path.is_dir() {
+            // The entry's own type: a link is not followed.
+            let Ok(file_type) = entry.file_type() else {
+                continue;
+            };
+            let motor_file = FileFormat::from_path(&path).is_some();
+            if file_type.is_symlink() {
+                let to_folder = std::fs::metadata(&path).is_ok_and(|m| m.is_dir());
+                if motor_file || to_folder {
+                    rejected.push(skip(path, SkipReason::Link));
+                }
+            } else if file_type.is_dir() {
                 if depth < MAX_DEPTH {
                     let sub = if depth == 0 { name } else { folder.clone() };
                     stack.push((path, sub, depth + 1));
                 }
-            } else if FileFormat::from_path(&path).is_some() {
+            } else if motor_file && file_type.is_file() {
                 found.push((path, folder.clone()));
+            } else if motor_file {
+                rejected.push(skip(path, SkipReason::not_regular(&file_type)));
             }
         }
     }
     found.sort();
+    rejected.sort_by(|a, b| a.path.cmp(&b.path));
     Ok(found)
 }
 
