@@ -303,8 +303,9 @@ fn a_writer_dropped_without_finish_leaves_no_file() {
     {
         let mut w = NomogramWriter::create(&path).unwrap();
         w.write(&records()[0]).unwrap();
-        // The temporary file exists beside the target while writing...
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        // The temporary file and the lock file exist beside the target while writing...
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+        assert!(dir.path().join("out.mcap.lock").exists());
         assert!(!path.exists());
     }
     // ...and is gone after the drop; the target never appeared.
@@ -1217,4 +1218,230 @@ fn a_chunk_claiming_more_than_the_limit_is_refused_before_allocating() {
             "{e}"
         );
     }
+}
+
+/// Issue 14, item 8: options the core refuses (`mass_points = 1`, where `nomogram()` raises)
+/// are refused before anything is written, and a run in which every motor fails (here a mass
+/// range below every motor's loaded mass) keeps an existing results file and says so; without
+/// one it writes nothing.
+#[test]
+fn a_run_that_cannot_write_a_nomogram_keeps_the_old_file() {
+    use rocketgram_io::batch::{BatchSetup, write_nomograms};
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("good.mcap");
+    small_results_file(&out);
+    let good = std::fs::read(&out).unwrap();
+    let setup = |options: NomogramOptions| BatchSetup {
+        site: LaunchSite::default(),
+        config: FlightConfig::default(),
+        options,
+        threads: Some(1),
+    };
+    let c6 = [catalog().find_in("C6", Some("Estes")).unwrap()];
+    let mut calls = 0;
+    let grid_of_one = setup(NomogramOptions {
+        mass_points: 1,
+        ..NomogramOptions::default()
+    });
+    let err = write_nomograms(&c6, &grid_of_one, &out, &mut |_, _| {
+        calls += 1;
+        std::ops::ControlFlow::Continue(())
+    })
+    .unwrap_err();
+    assert!(
+        matches!(
+            &err,
+            Error::Core(rocketgram_core::Error::OutOfRange {
+                name: "mass grid points",
+                ..
+            })
+        ),
+        "{err:?}"
+    );
+    assert_eq!(calls, 0);
+    assert_eq!(std::fs::read(&out).unwrap(), good);
+
+    let too_light = setup(NomogramOptions {
+        mass_points: 6,
+        k_points: 6,
+        mass_range_kg: Some((0.001, 0.002)),
+        ..NomogramOptions::default()
+    });
+    let mut failed = 0;
+    let err = write_nomograms(&c6, &too_light, &out, &mut |_, r| {
+        failed += usize::from(r.is_err());
+        std::ops::ControlFlow::Continue(())
+    })
+    .unwrap_err();
+    assert_eq!(failed, 1);
+    assert!(
+        matches!(
+            &err,
+            Error::AllFailed {
+                motors: 1,
+                kept: true,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    let message = err.to_string();
+    assert!(
+        message.contains("good.mcap")
+            && message.contains("the existing file is unchanged")
+            && message.contains("all 1 motors failed"),
+        "{message}"
+    );
+    assert_eq!(std::fs::read(&out).unwrap(), good);
+
+    let fresh = dir.path().join("fresh.mcap");
+    let err = write_nomograms(&c6, &too_light, &fresh, &mut |_, _| {
+        std::ops::ControlFlow::Continue(())
+    })
+    .unwrap_err();
+    assert!(
+        matches!(&err, Error::AllFailed { kept: false, .. }),
+        "{err:?}"
+    );
+    assert!(!fresh.exists());
+    // Nothing but the good file, no temporary file left.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+/// Issue 14, item 6: an output path holding a symbolic link, a FIFO or a folder is refused
+/// before anything is written and left as it was (a device node was once replaced by a regular
+/// file); a regular file is replaced.
+#[cfg(unix)]
+#[test]
+fn atomic_writes_refuse_non_regular_targets() {
+    use rocketgram_io::SkipReason;
+    use rocketgram_io::atomic::write_atomic;
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("target.txt");
+    std::fs::write(&target, "target").unwrap();
+    let link = dir.path().join("link.mcap");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let fifo = dir.path().join("fifo.mcap");
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let folder = dir.path().join("folder.mcap");
+    std::fs::create_dir(&folder).unwrap();
+    for (path, what) in [
+        (&link, None),
+        (&fifo, Some("a FIFO")),
+        (&folder, Some("a folder")),
+    ] {
+        let e = write_atomic(path, b"new").unwrap_err();
+        match (&e, what) {
+            (
+                Error::NotRegularTarget {
+                    found: SkipReason::Link,
+                    ..
+                },
+                None,
+            ) => {}
+            (
+                Error::NotRegularTarget {
+                    found: SkipReason::NotRegular(w),
+                    ..
+                },
+                Some(what),
+            ) if *w == what => {}
+            _ => panic!("{}: {e:?}", path.display()),
+        }
+        let e = NomogramWriter::create(path).unwrap_err();
+        assert!(matches!(e, Error::NotRegularTarget { .. }), "{e:?}");
+        assert!(
+            e.to_string().contains("not a regular file") || e.to_string().contains("link"),
+            "{e}"
+        );
+    }
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "target");
+    assert!(folder.is_dir());
+    write_atomic(&target, b"replaced").unwrap();
+    assert_eq!(std::fs::read_to_string(&target).unwrap(), "replaced");
+    // The four entries above, no temporary file left.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 4);
+}
+
+/// The umask of this process, from `/proc/self/status` (Linux).
+#[cfg(target_os = "linux")]
+fn umask() -> u32 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap();
+    let line = status.lines().find(|l| l.starts_with("Umask:")).unwrap();
+    u32::from_str_radix(line["Umask:".len()..].trim(), 8).unwrap()
+}
+
+/// Issue 14, item 10: every atomic write (motor files, metadata, the JSON index, the results
+/// file) gets the mode of a new file, `0666` less the umask, not the temporary file's `0600`.
+#[cfg(target_os = "linux")]
+#[test]
+fn atomic_writes_get_the_umask_mode() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let expected = 0o666 & !umask();
+    let plain = dir.path().join("plain.json");
+    rocketgram_io::atomic::write_atomic(&plain, b"{}").unwrap();
+    let results = dir.path().join("results.mcap");
+    write_all(&results, &records()[..1]);
+    // Replacing keeps the rule too.
+    rocketgram_io::atomic::write_atomic(&plain, b"[]").unwrap();
+    for path in [&plain, &results] {
+        let mode = std::fs::metadata(path).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, expected, "{}: {mode:o}", path.display());
+    }
+}
+
+/// Two runs on one output: the second is refused while the first writes (before, both exited
+/// 0 and the last rename won), with a message naming the lock file and the process; once the
+/// first is done the path is free again, and a lock left by a killed run is taken over.
+#[test]
+fn a_second_run_on_the_same_output_is_refused() {
+    use rocketgram_io::atomic::OutputLock;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("shared.mcap");
+    let first = NomogramWriter::create(&out).unwrap();
+    let lock = OutputLock::lock_path(&out);
+    assert_eq!(lock, dir.path().join("shared.mcap.lock"));
+    let e = NomogramWriter::create(&out).unwrap_err();
+    assert!(
+        matches!(&e, Error::Locked { pid: Some(p), lock: l, .. } if *p == std::process::id() && *l == lock),
+        "{e:?}"
+    );
+    let message = e.to_string();
+    assert!(
+        message.contains("another rocketgram run")
+            && message.contains("shared.mcap.lock")
+            && message.contains(&std::process::id().to_string()),
+        "{message}"
+    );
+    first.finish().unwrap();
+    assert!(!lock.exists());
+    let second = NomogramWriter::create(&out).unwrap();
+    drop(second);
+    assert!(!lock.exists());
+
+    // A lock whose process is gone (pid above Linux's pid_max).
+    if cfg!(target_os = "linux") {
+        std::fs::write(&lock, "4194305\n").unwrap();
+        let w = NomogramWriter::create(&out).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&lock).unwrap().trim(),
+            std::process::id().to_string()
+        );
+        w.finish().unwrap();
+    }
+    // Just the results file.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
 }

@@ -82,8 +82,14 @@ impl BatchReport {
 /// failed, in order; returning [`ControlFlow::Break`] stops the run (e.g. Ctrl-C) with
 /// [`Error::Cancelled`] and leaves `out` untouched.
 ///
+/// The site and the nomogram options are checked before anything is computed or written, and
+/// a run in which every motor fails writes nothing: `out` is left as it was, so a good results
+/// file is not replaced by one without nomograms (test
+/// `a_run_that_cannot_write_a_nomogram_keeps_the_old_file`).
+///
 /// # Errors
-/// Worker threads that cannot start, a results file that cannot be written, a cancelled run.
+/// Invalid options ([`Error::Core`]), worker threads that cannot start, a results file that
+/// cannot be written, a cancelled run, [`Error::AllFailed`] when no motor gave a nomogram.
 /// A motor whose nomogram fails (or panics) is reported through its result and the run goes on.
 pub fn write_nomograms(
     motors: &[&CatalogMotor],
@@ -92,6 +98,7 @@ pub fn write_nomograms(
     on_motor: &mut dyn FnMut(usize, &MotorResult) -> ControlFlow<()>,
 ) -> Result<BatchReport> {
     setup.site.validate()?;
+    setup.options.validate()?;
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(n) = setup.threads {
         builder = builder.num_threads(n);
@@ -183,6 +190,21 @@ pub fn write_nomograms(
             path: out.to_path_buf(),
             done: results.len(),
             total,
+        });
+    }
+    if !results.is_empty() && results.iter().all(Result::is_err) {
+        drop(writer);
+        let mut results = results;
+        let first = results.swap_remove(0).err().map(Box::new);
+        return Err(Error::AllFailed {
+            path: out.to_path_buf(),
+            motors: total,
+            first: first.unwrap_or_else(|| {
+                Box::new(Error::Panicked {
+                    message: "no failure recorded".to_owned(),
+                })
+            }),
+            kept: out.exists(),
         });
     }
     let file = writer.finish()?;

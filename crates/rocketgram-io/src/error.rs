@@ -70,6 +70,34 @@ pub enum Error {
         /// The limit, bytes.
         limit: u64,
     },
+    /// An output path where something other than a regular file is (a link, a FIFO, a device,
+    /// a folder): it is not replaced.
+    #[error(
+        "{}: {found}; an output is written only to a new name or over a regular file",
+        path.display()
+    )]
+    NotRegularTarget {
+        /// The output path.
+        path: PathBuf,
+        /// What is there.
+        found: SkipReason,
+    },
+    /// Another run is writing the same output (its lock file is there).
+    #[error(
+        "{}: another rocketgram run{} is writing this file (lock file {}); wait for it to end, \
+         or remove the lock file if no run is going on",
+        path.display(),
+        pid.map_or_else(String::new, |p| format!(" (process {p})")),
+        lock.display()
+    )]
+    Locked {
+        /// The output.
+        path: PathBuf,
+        /// Its lock file.
+        lock: PathBuf,
+        /// The process holding it, if the lock file says.
+        pid: Option<u32>,
+    },
     /// A JSON metadata file is malformed.
     #[error("{}: invalid JSON: {source}", path.display())]
     Json {
@@ -260,6 +288,23 @@ pub enum Error {
         done: usize,
         /// Motors in the run.
         total: usize,
+    },
+    /// A batch run in which every motor failed: no results file is written, an existing one is
+    /// kept.
+    #[error(
+        "{}: not written, {}: all {motors} motors failed, the first with: {first}",
+        path.display(),
+        if *kept { "the existing file is unchanged" } else { "no file was written" }
+    )]
+    AllFailed {
+        /// The results file not written.
+        path: PathBuf,
+        /// Motors in the run.
+        motors: usize,
+        /// The first motor's error.
+        first: Box<Error>,
+        /// Whether a file is at `path` (the one from before the run).
+        kept: bool,
     },
     /// The core rejected a value.
     #[error(transparent)]

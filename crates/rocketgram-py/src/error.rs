@@ -25,6 +25,10 @@ use pyo3::types::{PyDict, PyTuple, PyType};
 
 /// `errno` of "no such file or directory", for a missing file without an OS error code.
 const ENOENT: i32 = 2;
+/// `errno` of "file exists", for an output path taken by something that is not a regular file.
+const EEXIST: i32 = 17;
+/// `errno` of "device or resource busy", for an output another run is writing.
+const EBUSY: i32 = 16;
 
 /// The rocketgram exception classes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -344,6 +348,15 @@ impl PyRocketgramError {
                     (Class::Catalog, Args::Message(message))
                 }
                 IoE::Io { path, source } => os_error(path, source),
+                // Like the OSError of an output path that cannot be used: which one, and why.
+                IoE::Locked { path, .. } => (
+                    Class::FileAccess,
+                    Args::Os(EBUSY, message, path.display().to_string()),
+                ),
+                IoE::NotRegularTarget { path, found } => (
+                    Class::FileAccess,
+                    Args::Os(EEXIST, found.to_string(), path.display().to_string()),
+                ),
                 IoE::NotMcap { path }
                 | IoE::ResultsRead { path, .. }
                 | IoE::ResultsCorrupt { path, .. }
@@ -377,6 +390,15 @@ impl PyRocketgramError {
                     (Class::Catalog, Args::Message(message))
                 }
                 IoE::MotorLookup(_) => (Class::MotorLookup, Args::Message(message)),
+                // Every motor failed: the class of the first failure (a numerical one, mostly).
+                IoE::AllFailed { first, .. } => {
+                    let class = match &**first {
+                        IoE::Core(core) => core_parts(core).0,
+                        IoE::NonFinite { .. } => Class::Integration,
+                        _ => Class::Base,
+                    };
+                    (class, Args::Message(message))
+                }
                 // Not the caller's input: the machine (threads) or a stop the binding turns back
                 // into the Python exception that caused it.
                 IoE::Threads(_)

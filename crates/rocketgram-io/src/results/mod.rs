@@ -23,7 +23,9 @@
 //! Readers must check `schema_version`; a change of meaning or a removed field bumps it, a new
 //! optional field does not. [`NomogramWriter`] writes to a temporary file beside the target and
 //! renames it on [`NomogramWriter::finish`]: an interrupted run leaves no file under the final
-//! name.
+//! name; it holds the target's lock file meanwhile ([`OutputLock`](crate::atomic::OutputLock)).
+//! [`ResultsFile::open`] checks every length and CRC of a file before anything in it is used
+//! (module `integrity`); sizes are bounded by [`MAX_CHUNK_BYTES`].
 //!
 //! Modules: [`record`] (the record types and their encoding), [`schema`] (the two channels and
 //! their JSON Schemas), [`writer`] and [`reader`]. Records are computed by

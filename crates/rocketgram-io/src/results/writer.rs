@@ -46,6 +46,8 @@ pub struct NomogramWriter {
     /// The failure channel, added with the first failure.
     failure_channel: Option<u16>,
     failures: u32,
+    /// The claim on `path`, released after the rename (or when dropped).
+    _lock: crate::atomic::OutputLock,
 }
 
 impl std::fmt::Debug for NomogramWriter {
@@ -94,9 +96,13 @@ impl NomogramWriter {
     /// Starts a results file that will appear at `path` on [`NomogramWriter::finish`].
     ///
     /// # Errors
+    /// [`Error::NotRegularTarget`] if something other than a regular file is at `path`;
+    /// [`Error::Locked`] while another run writes `path` ([`OutputLock`](crate::atomic::OutputLock));
     /// [`Error::Io`] if the temporary file beside `path` cannot be created;
     /// [`Error::ResultsWrite`] if the MCAP header, schema or channel cannot be written.
     pub fn create(path: &Path) -> Result<Self> {
+        crate::atomic::check_target(path)?;
+        let lock = crate::atomic::OutputLock::acquire(path)?;
         let (file, temp) = crate::atomic::temp_file_beside(path)?.into_parts();
         let options = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
@@ -126,6 +132,7 @@ impl NomogramWriter {
             messages: 0,
             failure_channel: None,
             failures: 0,
+            _lock: lock,
         })
     }
 
@@ -248,17 +255,10 @@ impl NomogramWriter {
             .into_inner()
             .into_inner()
             .map_err(|e| io_err(e.into_error()))?;
-        // tempfile creates 0600; a results file is meant to be shared like any output.
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            file.set_permissions(std::fs::Permissions::from_mode(0o644))
-                .map_err(io_err)?;
-        }
         file.sync_all().map_err(io_err)?;
         let bytes = file.metadata().map_err(io_err)?.len();
         drop(file);
-        temp.persist(&path).map_err(|e| io_err(e.error))?;
+        crate::atomic::persist(temp, &path)?;
         Ok(WrittenFile {
             path,
             messages,
