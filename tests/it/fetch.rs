@@ -109,6 +109,16 @@ struct Faults {
     truncate_downloads: usize,
     /// The first request is answered only after this delay.
     delay_first: Option<Duration>,
+    /// Search results announce `dataFiles` 2^64 - 1 for this motor id.
+    huge_data_files: Option<String>,
+    /// Search results announce one data file for every motor that has any.
+    understate_data_files: bool,
+    /// The first download result of each response has an integer `simfileId`.
+    integer_simfile_id: bool,
+    /// The data of this simfile id are not a motor file.
+    junk_data: Option<String>,
+    /// `metadata.json` redirects to another host.
+    redirect: bool,
 }
 
 /// Requests the server saw, by endpoint.
@@ -208,6 +218,18 @@ fn handle(mut request: tiny_http::Request, counts: &Counts, faults: &mut Faults)
         let _ = request.respond(json_response(&json!({"error": "busy"}), 503));
         return;
     }
+    if faults.redirect && endpoint == "/api/v1/metadata.json" {
+        let _ = request.respond(
+            tiny_http::Response::from_data(Vec::new())
+                .with_status_code(302)
+                .with_header(
+                    "Location: http://elsewhere.example/api/v1/metadata.json"
+                        .parse::<tiny_http::Header>()
+                        .unwrap(),
+                ),
+        );
+        return;
+    }
     let is_download = endpoint == "/api/v1/download.json";
     if is_download && faults.downloads_ok.is_some_and(|ok| seen >= ok) {
         let _ = request.respond(json_response(&json!({"error": "broken"}), 500));
@@ -218,8 +240,8 @@ fn handle(mut request: tiny_http::Request, counts: &Counts, faults: &mut Faults)
             200,
             json!({"manufacturers": source().manufacturers, "types": ["SU", "reload", "hybrid"]}),
         ),
-        ("POST", "/api/v1/search.json") => search(&body),
-        ("POST", "/api/v1/download.json") => download(&body),
+        ("POST", "/api/v1/search.json") => tamper_search(search(&body), faults),
+        ("POST", "/api/v1/download.json") => tamper_download(download(&body), faults),
         _ => (404, json!({"error": "not found"})),
     };
     if is_download && faults.truncate_downloads > 0 {
@@ -237,6 +259,37 @@ fn handle(mut request: tiny_http::Request, counts: &Counts, faults: &mut Faults)
         return;
     }
     let _ = request.respond(json_response(&answer, status));
+}
+
+/// The search answer with the faults' hostile counts.
+fn tamper_search((status, mut answer): (u16, Value), faults: &Faults) -> (u16, Value) {
+    if let Some(results) = answer["results"].as_array_mut() {
+        for r in results {
+            if faults.huge_data_files.as_deref() == r["motorId"].as_str() {
+                r["dataFiles"] = json!(u64::MAX);
+            } else if faults.understate_data_files && r["dataFiles"].as_u64() > Some(1) {
+                r["dataFiles"] = json!(1);
+            }
+        }
+    }
+    (status, answer)
+}
+
+/// The download answer with the faults' hostile entries.
+fn tamper_download((status, mut answer): (u16, Value), faults: &Faults) -> (u16, Value) {
+    if let Some(results) = answer["results"].as_array_mut() {
+        if faults.integer_simfile_id {
+            if let Some(first) = results.first_mut() {
+                first["simfileId"] = json!(12345);
+            }
+        }
+        for r in results {
+            if faults.junk_data.as_deref() == r["simfileId"].as_str() {
+                r["data"] = json!(base64::engine::general_purpose::STANDARD.encode("<html>nope"));
+            }
+        }
+    }
+    (status, answer)
 }
 
 fn search(body: &Value) -> (u16, Value) {
@@ -775,4 +828,169 @@ fn cli_fetch_defaults_to_the_catalog_folder_and_fails_on_lost_files() {
     // Metadata of the motors found is kept in --catalog; no data file was written.
     assert!(tmp.path().join("motors_metadata.json").is_file());
     assert!(data_files(tmp.path()).is_empty());
+}
+
+/// Issue 14, item 11 (and the fetch part of 12): a `dataFiles` of 2^64 - 1 is ignored with a
+/// warning instead of wrapping the sums; a download entry with an integer `simfileId` is
+/// skipped alone instead of failing the batch; data that do not parse as a motor file are not
+/// saved; the progress never exceeds its total when the download returns more files than the
+/// search announced; a redirect is not followed; a password in the API URL is never printed.
+#[test]
+fn hostile_counts_entries_and_redirects_are_handled() {
+    let motors = motor_ids("Loki Research");
+    let simfiles = simfile_ids(&motors);
+    let src = source();
+    // A motor with two or more files (for the understated count) and one other simfile.
+    let huge = motors
+        .iter()
+        .find(|m| src.motors[*m]["dataFiles"].as_u64() >= Some(1))
+        .unwrap()
+        .clone();
+    let huge_files = simfile_ids(&BTreeSet::from([huge.clone()]));
+    let junk = simfiles
+        .iter()
+        .rev()
+        .find(|id| !huge_files.contains(*id))
+        .unwrap()
+        .clone();
+    let server = Server::start(Faults {
+        huge_data_files: Some(huge.clone()),
+        integer_simfile_id: true,
+        junk_data: Some(junk.clone()),
+        ..Faults::default()
+    });
+    let dest = tempfile::tempdir().unwrap();
+    let (report, events) = fetch(&options(&server.url, "Loki", dest.path()));
+    let report = report.unwrap();
+    let warnings: Vec<&String> = events
+        .iter()
+        .filter_map(|e| match e {
+            FetchEvent::Warning(w) => Some(w),
+            _ => None,
+        })
+        .collect();
+    assert!(
+        warnings.iter().any(|w| w.contains(&huge)
+            && w.contains(&u64::MAX.to_string())
+            && w.contains(&rocketgram_io::fetch::MAX_FILES_PER_MOTOR.to_string())),
+        "{warnings:?}"
+    );
+    let integer_entries = warnings
+        .iter()
+        .filter(|w| w.contains("not the documented one"))
+        .count();
+    assert_eq!(integer_entries, server.count(|c| &c.download));
+    assert!(
+        report.failures.iter().any(|f| matches!(f,
+            FetchFailure::File { simfile_id, problem: rocketgram_io::fetch::FileProblem::NotMotorFile(_), .. }
+                if *simfile_id == junk)),
+        "{:?}",
+        report.failures
+    );
+    // Everything else is there, byte for byte; the junk file and the ignored motor are not.
+    let present = data_files(dest.path());
+    assert_eq!(
+        present.len(),
+        simfiles.len() - huge_files.len() - 1 - integer_entries,
+        "{report:?}"
+    );
+    for rel in &present {
+        let (id, (_, bytes)) = src.files.iter().find(|(_, (p, _))| p == rel).unwrap();
+        assert!(*id != junk && !huge_files.contains(id));
+        assert!(std::fs::read(dest.path().join(rel)).unwrap() == *bytes);
+    }
+    drop(server);
+
+    // More files than announced: the progress stays within its total.
+    let server = Server::start(Faults {
+        understate_data_files: true,
+        ..Faults::default()
+    });
+    let dest = tempfile::tempdir().unwrap();
+    let (report, events) = fetch(&options(&server.url, "Loki", dest.path()));
+    let report = report.unwrap();
+    assert_eq!(report.downloaded, simfiles.len());
+    let progress: Vec<(usize, usize)> = events
+        .iter()
+        .filter_map(|e| match e {
+            FetchEvent::Progress { done, total, .. } => Some((*done, *total)),
+            _ => None,
+        })
+        .collect();
+    assert!(progress.len() > 1);
+    assert!(progress.iter().all(|(d, t)| d <= t), "{progress:?}");
+    assert_eq!(
+        progress.last().map(|(d, t)| d == t),
+        Some(true),
+        "{progress:?}"
+    );
+    drop(server);
+
+    // A redirect to another host: an error naming it, and one request only.
+    let server = Server::start(Faults {
+        redirect: true,
+        ..Faults::default()
+    });
+    let dest = tempfile::tempdir().unwrap();
+    let err = fetch(&options(&server.url, "Loki", dest.path()))
+        .0
+        .unwrap_err();
+    let message = err.to_string();
+    assert!(
+        message.contains("HTTP 302")
+            && message.contains("redirects to http://elsewhere.example/api/v1/metadata.json")
+            && message.contains("not followed"),
+        "{message}"
+    );
+    assert_eq!(server.count(|c| &c.total), 1);
+    drop(server);
+
+    // A password in the API URL is not printed.
+    let server = Server::start(Faults {
+        always: Some(404),
+        ..Faults::default()
+    });
+    let with_password = server.url.replace("http://", "http://someone:hunter2@");
+    let err = fetch(&options(&with_password, "Loki", dest.path()))
+        .0
+        .unwrap_err();
+    let message = err.to_string();
+    assert!(
+        !message.contains("hunter2") && message.contains("someone:***@127.0.0.1"),
+        "{message}"
+    );
+}
+
+/// Issue 14, item 11: a fetch stopped in the middle (Ctrl-C; here the progress callback
+/// panics after the first batch) leaves metadata listing every file it wrote, so the next
+/// fetch downloads only the rest.
+#[test]
+fn a_fetch_stopped_after_a_batch_keeps_its_metadata() {
+    let motors = motor_ids("Loki Research");
+    let simfiles = simfile_ids(&motors);
+    let server = Server::start(Faults::default());
+    let dest = tempfile::tempdir().unwrap();
+    let mut o = options(&server.url, "Loki", dest.path());
+    o.batch_size = 5;
+    let mut progress_events = 0;
+    let stopped = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        fetch_catalog(&o, &mut |e| {
+            if matches!(e, FetchEvent::Progress { .. }) {
+                progress_events += 1;
+                // The first is before any download, the second after the first batch.
+                assert!(progress_events < 2, "stop");
+            }
+        })
+    }));
+    assert!(stopped.is_err());
+    let present = data_files(dest.path());
+    assert!(!present.is_empty() && present.len() < simfiles.len());
+    let listed: SimfilesFile = read_json(&dest.path().join("simfile_to_motor.json"));
+    assert_eq!(listed.len(), present.len());
+    let downloads = server.count(|c| &c.download);
+    assert_eq!(downloads, 1);
+    let resumed = fetch(&o).0.unwrap();
+    assert_eq!(resumed.skipped, present.len());
+    assert_eq!(resumed.downloaded, simfiles.len() - present.len());
+    assert_tree_matches(dest.path(), &motors, &simfiles);
 }

@@ -9,9 +9,13 @@
 //!   batch of motors in both formats, Base64 in `data`, written as
 //!   `<folder>/<commonName>_<simfileId>.<eng|rse>` and listed in `simfile_to_motor.json`.
 //!
-//! Folder and file names go through [`sanitize_name`]. Every file is written atomically and the
-//! metadata files last, merged with those already in the destination, so an interrupted fetch
-//! leaves only complete files and a second fetch downloads only what is missing.
+//! Folder and file names go through [`sanitize_name`]. Every file is written atomically, only
+//! once it parses as a motor file, and the metadata files after each batch and at the end,
+//! merged with those already in the destination, so an interrupted fetch (Ctrl-C included)
+//! leaves only complete files and a second fetch downloads only what is missing. Nothing from
+//! the server is trusted further than it checks out: counts are bounded
+//! ([`MAX_FILES_PER_MOTOR`]), entries are decoded one by one, redirects are not followed, and a
+//! password in the API URL never appears in a message.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -37,6 +41,11 @@ const SEARCH_MAX_RESULTS: usize = 10_000;
 const MAX_WAIT: Duration = Duration::from_secs(30);
 /// Largest API response read (a batch of data files is a few hundred kB).
 const MAX_RESPONSE_BYTES: u64 = 64 * 1024 * 1024;
+/// The most data files one motor may announce (`dataFiles`), 1000: the catalogue's record is
+/// under 20. A search result announcing more is ignored with a warning, so no count from the
+/// server can overflow a sum or ask for an absurd `maxResults` (test
+/// `fetch::hostile_counts_entries_and_redirects_are_handled`).
+pub const MAX_FILES_PER_MOTOR: usize = 1000;
 
 /// What to download and how.
 #[derive(Debug, Clone)]
@@ -174,6 +183,8 @@ pub enum FileProblem {
     BadBase64(String),
     /// Its data are empty.
     Empty,
+    /// Its data do not parse as a motor file of its format (the parser's message).
+    NotMotorFile(String),
 }
 
 impl std::fmt::Display for FetchFailure {
@@ -210,6 +221,12 @@ impl std::fmt::Display for FetchFailure {
                     write!(f, "data file {simfile_id}: data is not valid Base64 ({e})")
                 }
                 FileProblem::Empty => write!(f, "data file {simfile_id}: the data is empty"),
+                FileProblem::NotMotorFile(e) => {
+                    write!(
+                        f,
+                        "data file {simfile_id}: not a readable motor file ({e}); not saved"
+                    )
+                }
             },
         }
     }
@@ -286,7 +303,7 @@ pub fn fetch_catalog(
         }
     }
 
-    let mut state = State::load(options, client)?;
+    let mut state = State::load(options, client, known.clone())?;
     let mut result = Ok(());
     for (i, manufacturer) in wanted.iter().enumerate() {
         match state.fetch_manufacturer(manufacturer, progress) {
@@ -307,7 +324,7 @@ pub fn fetch_catalog(
     }
     // Metadata last, and also after an error, so that it lists every file written.
     if !state.report.manufacturers.is_empty() {
-        state.write_metadata(&known)?;
+        state.write_metadata()?;
     }
     state.report.requests = state.client.requests;
     result.map(|()| state.report)
@@ -380,11 +397,11 @@ struct SearchHit {
     data_files: usize,
 }
 
-/// `download.json` response.
+/// `download.json` response; results kept raw so that one odd entry does not fail the batch.
 #[derive(Debug, Deserialize)]
 struct DownloadResponse {
     #[serde(default)]
-    results: Vec<DownloadResult>,
+    results: Vec<serde_json::Value>,
     error: Option<String>,
 }
 
@@ -416,15 +433,22 @@ struct State<'o> {
     motors: MotorsFile,
     simfiles: SimfilesFile,
     manufacturers: ManufacturersFile,
+    /// The manufacturers the API lists (`metadata.json`).
+    known: Vec<ManufacturerMeta>,
     report: FetchReport,
 }
 
 impl<'o> State<'o> {
-    fn load(options: &'o FetchOptions, client: Client) -> Result<Self> {
+    fn load(
+        options: &'o FetchOptions,
+        client: Client,
+        known: Vec<ManufacturerMeta>,
+    ) -> Result<Self> {
         let dest = &options.dest;
         Ok(Self {
             options,
             client,
+            known,
             motors: read_json_if_present(&dest.join(MOTORS_FILE))?.unwrap_or_default(),
             simfiles: read_json_if_present(&dest.join(SIMFILES_FILE))?.unwrap_or_default(),
             manufacturers: read_json_if_present(&dest.join(MANUFACTURERS_FILE))?
@@ -493,6 +517,14 @@ impl<'o> State<'o> {
                 )));
                 continue;
             }
+            if hit.data_files > MAX_FILES_PER_MOTOR {
+                progress(FetchEvent::Warning(format!(
+                    "motor {}: the search announces {} data files, more than the \
+                     {MAX_FILES_PER_MOTOR} a motor may have; ignored",
+                    hit.motor_id, hit.data_files
+                )));
+                continue;
+            }
             match MotorMeta::deserialize(&value) {
                 Ok(meta) => {
                     self.motors.motors.insert(hit.motor_id.clone(), meta);
@@ -546,7 +578,11 @@ impl<'o> State<'o> {
         let batch_size = self.options.batch_size.max(1);
         let batches: Vec<&[Wanted]> = wanted.chunks(batch_size).collect();
         for (i, batch) in batches.iter().enumerate() {
-            match self.download_batch(&dir, batch, progress)? {
+            let outcome = self.download_batch(&dir, batch, progress)?;
+            // The files of this batch are listed at once, so a fetch stopped later (Ctrl-C)
+            // leaves metadata for what it wrote and the next one asks only for the rest.
+            self.write_metadata()?;
+            match outcome {
                 Ok(handled) => done += handled,
                 Err(error) => {
                     let lost: usize = batches[i..]
@@ -619,7 +655,16 @@ impl<'o> State<'o> {
             batch.iter().map(|w| (w.motor_id.as_str(), w)).collect();
         let mut got: BTreeMap<&str, usize> = BTreeMap::new();
         let mut seen = BTreeSet::new();
-        for file in &response.results {
+        let mut files = Vec::with_capacity(response.results.len());
+        for value in response.results {
+            match DownloadResult::deserialize(&value) {
+                Ok(file) => files.push(file),
+                Err(e) => progress(FetchEvent::Warning(format!(
+                    "{url}: a data file entry that is not the documented one ({e}); ignored"
+                ))),
+            }
+        }
+        for file in &files {
             let Some(wanted) = by_id.get(file.motor_id.as_str()) else {
                 progress(FetchEvent::Warning(format!(
                     "{url}: data file {} of motor {} that was not asked for; ignored",
@@ -653,7 +698,9 @@ impl<'o> State<'o> {
                     w.motor_id, w.stem, w.files
                 )));
             }
-            handled += n.max(w.files);
+            // The files announced: more returned (added since the search) are written and
+            // counted in the report, but the progress stays within the announced total.
+            handled += w.files;
         }
         Ok(Ok(handled))
     }
@@ -689,6 +736,12 @@ impl<'o> State<'o> {
         if bytes.is_empty() {
             return Ok(Saved::Failed(FileProblem::Empty));
         }
+        // Only a file the catalogue can read is saved.
+        if let Some(format) = crate::parsed::FileFormat::from_path(&path) {
+            if let Err(e) = crate::motor_file::parse_motor_bytes(&bytes, format, &path) {
+                return Ok(Saved::Failed(FileProblem::NotMotorFile(e.to_string())));
+            }
+        }
         write_atomic(&path, &bytes)?;
         self.record(file);
         Ok(Saved::Written)
@@ -709,8 +762,8 @@ impl<'o> State<'o> {
     }
 
     /// Writes the three metadata files, each only if its content changed.
-    fn write_metadata(&mut self, known: &[ManufacturerMeta]) -> Result<()> {
-        let mut list: Vec<ManufacturerMeta> = known.to_vec();
+    fn write_metadata(&mut self) -> Result<()> {
+        let mut list: Vec<ManufacturerMeta> = self.known.clone();
         for m in &self.manufacturers.manufacturers {
             if !list.iter().any(|k| k.name == m.name) {
                 list.push(m.clone());
@@ -765,6 +818,8 @@ struct Failure {
 struct Client {
     agent: ureq::Agent,
     base: String,
+    /// `base` as errors show it, without a password ([`redact`]).
+    shown: String,
     host: String,
     retries: u32,
     backoff: Duration,
@@ -779,9 +834,11 @@ impl Client {
             .strip_prefix("https://")
             .or_else(|| base.strip_prefix("http://"))
             .and_then(|rest| rest.split('/').next())
+            // Without `user:password@`.
+            .and_then(|authority| authority.rsplit('@').next())
             .filter(|h| !h.is_empty())
             .ok_or_else(|| Error::Http {
-                url: options.base_url.clone(),
+                url: redact(&options.base_url),
                 reason: "the API URL must start with http:// or https:// and name a host"
                     .to_owned(),
             })?
@@ -794,6 +851,9 @@ impl Client {
             .timeout_global(Some(options.timeout))
             .timeout_connect(Some(options.timeout.min(Duration::from_secs(15))))
             .http_status_as_error(false)
+            // A redirect is an error naming where it points: nothing is fetched from a host
+            // other than the one named without the user knowing.
+            .max_redirects(0)
             .user_agent(concat!(
                 "rocketgram/",
                 env!("CARGO_PKG_VERSION"),
@@ -805,6 +865,7 @@ impl Client {
         }
         Ok(Self {
             agent: config.build().into(),
+            shown: redact(&base),
             base,
             host,
             retries: options.retries,
@@ -814,8 +875,9 @@ impl Client {
         })
     }
 
+    /// The URL of `endpoint` as messages show it ([`redact`]).
     fn url(&self, endpoint: &str) -> String {
-        format!("{}/{endpoint}", self.base)
+        format!("{}/{endpoint}", self.shown)
     }
 
     fn get_json<T: DeserializeOwned>(
@@ -847,14 +909,21 @@ impl Client {
         body: Option<&[u8]>,
         progress: &mut dyn FnMut(FetchEvent),
     ) -> Result<Vec<u8>> {
+        // `url` is as shown; the request goes to the real one.
+        let real = format!(
+            "{}{}",
+            self.base,
+            url.strip_prefix(&self.shown).unwrap_or(url)
+        );
         let mut attempt = 0;
         loop {
             attempt += 1;
             self.requests += 1;
-            let failure = match self.attempt(url, body) {
+            let mut failure = match self.attempt(&real, body) {
                 Ok(bytes) => return Ok(bytes),
                 Err(f) => f,
             };
+            failure.reason = failure.reason.replace(&self.base, &self.shown);
             if !failure.transient || attempt > self.retries {
                 let reason = if failure.unreachable {
                     format!(
@@ -929,7 +998,17 @@ impl Client {
             "HTTP {code} {}",
             status.canonical_reason().unwrap_or("error")
         );
-        if !text.is_empty() {
+        if status.is_redirection() {
+            let to = response
+                .headers()
+                .get("location")
+                .and_then(|v| v.to_str().ok())
+                .map_or_else(|| "?".to_owned(), redact);
+            reason.push_str(&format!(
+                ": the server redirects to {to}; redirects are not followed (use that URL as \
+                 the API URL if it is right)"
+            ));
+        } else if !text.is_empty() {
             reason.push_str(&format!(": {text}"));
         }
         Err(Failure {
@@ -983,6 +1062,22 @@ impl Client {
             unreachable,
             retry_after: None,
         }
+    }
+}
+
+/// `url` without the password of a `user:password@` part (shown as `user:***@`), for messages.
+fn redact(url: &str) -> String {
+    let Some((scheme, rest)) = url.split_once("://") else {
+        return url.to_owned();
+    };
+    let end = rest.find('/').unwrap_or(rest.len());
+    let (authority, path) = rest.split_at(end);
+    match authority.rsplit_once('@') {
+        Some((user, host)) => {
+            let user = user.split_once(':').map_or(user, |(u, _)| u);
+            format!("{scheme}://{user}:***@{host}{path}")
+        }
+        None => url.to_owned(),
     }
 }
 
