@@ -1444,4 +1444,14 @@ fn a_second_run_on_the_same_output_is_refused() {
     }
     // Just the results file.
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+
+    // In a folder that does not exist yet, the lock is taken after the folder is made.
+    let nested = dir.path().join("new/folder/out.mcap");
+    let w = NomogramWriter::create(&nested).unwrap();
+    assert!(OutputLock::lock_path(&nested).exists());
+    w.finish().unwrap();
+    assert_eq!(
+        std::fs::read_dir(nested.parent().unwrap()).unwrap().count(),
+        1
+    );
 }

@@ -136,6 +136,10 @@ impl OutputLock {
             path: lock.clone(),
             source,
         };
+        // The folder may be new (the temporary file beside `path` is made after the lock).
+        if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(io_err)?;
+        }
         for _ in 0..2 {
             match std::fs::OpenOptions::new()
                 .write(true)
