@@ -54,7 +54,9 @@ fn read_capped(path: &Path) -> Result<Vec<u8>> {
         source,
     };
     let meta = std::fs::metadata(path).map_err(io_err)?;
-    if !meta.is_file() {
+    // A folder gives the operating system's error on reading (an OSError in Python); what
+    // could block or never end is refused before opening.
+    if !meta.is_file() && !meta.is_dir() {
         return Err(Error::Skipped {
             path: path.into(),
             reason: SkipReason::not_regular(&meta.file_type()),
