@@ -53,6 +53,51 @@ pub enum Error {
         /// The underlying error.
         source: std::io::Error,
     },
+    /// A catalogue entry or motor file that is not read: a link below the catalogue folder, or
+    /// not a regular file.
+    #[error("{}: skipped: {reason}", path.display())]
+    Skipped {
+        /// The entry.
+        path: PathBuf,
+        /// Why.
+        reason: SkipReason,
+    },
+    /// A motor file larger than [`MAX_MOTOR_FILE_BYTES`](crate::motor_file::MAX_MOTOR_FILE_BYTES).
+    #[error("{}: more than {limit} bytes, too large for a motor file; not read", path.display())]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// The limit, bytes.
+        limit: u64,
+    },
+    /// An output path where something other than a regular file is (a link, a FIFO, a device,
+    /// a folder): it is not replaced.
+    #[error(
+        "{}: {found}; an output is written only to a new name or over a regular file",
+        path.display()
+    )]
+    NotRegularTarget {
+        /// The output path.
+        path: PathBuf,
+        /// What is there.
+        found: SkipReason,
+    },
+    /// Another run is writing the same output (its lock file is there).
+    #[error(
+        "{}: another rocketgram run{} is writing this file (lock file {}); wait for it to end, \
+         or remove the lock file if no run is going on",
+        path.display(),
+        pid.map_or_else(String::new, |p| format!(" (process {p})")),
+        lock.display()
+    )]
+    Locked {
+        /// The output.
+        path: PathBuf,
+        /// Its lock file.
+        lock: PathBuf,
+        /// The process holding it, if the lock file says.
+        pid: Option<u32>,
+    },
     /// A JSON metadata file is malformed.
     #[error("{}: invalid JSON: {source}", path.display())]
     Json {
@@ -161,6 +206,18 @@ pub enum Error {
         /// The MCAP error.
         source: mcap::McapError,
     },
+    /// A results file fails an integrity check: a CRC that does not match, a size beyond the
+    /// file or beyond [`MAX_CHUNK_BYTES`](crate::results::MAX_CHUNK_BYTES), a record that does
+    /// not parse (test `every_bit_flip_of_a_results_file_is_refused_or_harmless`).
+    #[error("{}: corrupt results file: {place}: {problem}", path.display())]
+    ResultsCorrupt {
+        /// The results file.
+        path: PathBuf,
+        /// Where in the file.
+        place: Place,
+        /// What is wrong.
+        problem: String,
+    },
     /// A results file has no summary section.
     #[error("{}: the MCAP file has no summary section", path.display())]
     NoSummary {
@@ -227,6 +284,21 @@ pub enum Error {
         /// The MCAP error.
         source: mcap::McapError,
     },
+    /// A record too large for a results file (more than
+    /// [`MAX_RECORD_BYTES`](crate::results::MAX_RECORD_BYTES) once encoded).
+    #[error(
+        "{}: a record of {bytes} bytes is more than the {limit} a results file holds; use a \
+         coarser grid",
+        path.display()
+    )]
+    RecordTooLarge {
+        /// The results file.
+        path: PathBuf,
+        /// The encoded record's size.
+        bytes: usize,
+        /// [`MAX_RECORD_BYTES`](crate::results::MAX_RECORD_BYTES).
+        limit: usize,
+    },
     /// A nomogram record holds a non-finite number (JSON has none), so it is not written.
     #[error(
         "motor {designation} ({manufacturer}): non-finite number at {field}; the results file \
@@ -280,6 +352,23 @@ pub enum Error {
         /// What is wrong, naming the key or column and what is allowed.
         reason: String,
     },
+    /// A batch run in which every motor failed: no results file is written, an existing one is
+    /// kept.
+    #[error(
+        "{}: not written, {}: all {motors} motors failed, the first with: {first}",
+        path.display(),
+        if *kept { "the existing file is unchanged" } else { "no file was written" }
+    )]
+    AllFailed {
+        /// The results file not written.
+        path: PathBuf,
+        /// Motors in the run.
+        motors: usize,
+        /// The first motor's error.
+        first: Box<Error>,
+        /// Whether a file is at `path` (the one from before the run).
+        kept: bool,
+    },
     /// The core rejected a value.
     #[error(transparent)]
     Core(#[from] rocketgram_core::Error),
@@ -306,23 +395,110 @@ impl std::fmt::Display for MessageAt {
     }
 }
 
+/// Why a catalogue entry is not read.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SkipReason {
+    /// A symbolic link below the catalogue folder: links are not followed, so a catalogue walk
+    /// never loops, never counts a file twice and never reads outside the folder.
+    Link,
+    /// Not a regular file: reading a FIFO blocks, reading a device may never end.
+    NotRegular(&'static str),
+}
+
+impl SkipReason {
+    /// The reason for an entry of type `t`, which is not a regular file.
+    #[must_use]
+    pub fn not_regular(t: &std::fs::FileType) -> Self {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::FileTypeExt;
+            if t.is_fifo() {
+                return Self::NotRegular("a FIFO");
+            }
+            if t.is_socket() {
+                return Self::NotRegular("a socket");
+            }
+            if t.is_block_device() || t.is_char_device() {
+                return Self::NotRegular("a device");
+            }
+        }
+        if t.is_dir() {
+            Self::NotRegular("a folder")
+        } else if t.is_symlink() {
+            Self::Link
+        } else {
+            Self::NotRegular("not a regular file")
+        }
+    }
+}
+
+impl std::fmt::Display for SkipReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Link => f.write_str(
+                "a symbolic link (links inside a catalogue are not followed, so the walk cannot \
+                 loop or leave the folder)",
+            ),
+            Self::NotRegular(what) => write!(f, "{what}, not a regular file"),
+        }
+    }
+}
+
 /// What the reader was doing when the MCAP layer failed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ReadStep {
-    /// Starting to read the messages.
-    Open,
     /// Reading the summary section.
     Summary,
-    /// Reading the message after this many nomogram messages.
-    After(usize),
 }
 
 impl std::fmt::Display for ReadStep {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Self::Open => f.write_str("not a readable MCAP file"),
             Self::Summary => f.write_str("unreadable MCAP summary"),
-            Self::After(n) => write!(f, "corrupt MCAP data after message {n}"),
+        }
+    }
+}
+
+/// Where in a results file an integrity check failed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Place {
+    /// A top-level record, by the byte offset of its opcode (the opcode if the file has it).
+    Record {
+        /// Byte offset in the file.
+        offset: u64,
+        /// The record's opcode.
+        opcode: Option<u8>,
+    },
+    /// A chunk, by its 0-based index and the byte offset of its record.
+    Chunk {
+        /// 0-based index among the file's chunks.
+        index: usize,
+        /// Byte offset in the file.
+        offset: u64,
+    },
+    /// The data section as a whole (its CRC).
+    DataSection,
+    /// The summary section and the footer.
+    Summary,
+    /// The end of the file.
+    End,
+}
+
+impl std::fmt::Display for Place {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Record {
+                offset,
+                opcode: Some(op),
+            } => write!(f, "record (opcode {op:#04x}) at byte {offset}"),
+            Self::Record {
+                offset,
+                opcode: None,
+            } => write!(f, "record at byte {offset}"),
+            Self::Chunk { index, offset } => write!(f, "chunk {index} (at byte {offset})"),
+            Self::DataSection => f.write_str("data section"),
+            Self::Summary => f.write_str("summary section"),
+            Self::End => f.write_str("end of the file"),
         }
     }
 }

@@ -47,6 +47,6 @@ pub mod rocket_file;
 pub mod rse;
 pub mod units;
 
-pub use error::{Error, Location, MessageAt, ReadStep, Result, WriteStep};
+pub use error::{Error, Location, MessageAt, Place, ReadStep, Result, SkipReason, WriteStep};
 pub use motor_file::read_motor_file;
 pub use parsed::{FileFormat, MotorFile, Warning, WarningKind};
