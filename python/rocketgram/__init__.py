@@ -106,12 +106,12 @@ __all__ = [
     "flight",
     "flights",
     "guide",
-    "plot",
     "nomogram",
     "open_results",
     "parse_diameter",
     "parse_length",
     "parse_mass",
+    "plot",
     "read_drag_table",
     "read_motor_file",
     "standard_density",
@@ -120,4 +120,4 @@ __all__ = [
 ]
 
 # The plotting helpers import matplotlib only when called, so this stays cheap.
-from rocketgram import plot  # noqa: E402
+from rocketgram import plot

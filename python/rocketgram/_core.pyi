@@ -2,21 +2,25 @@
 # `python -m mypy.stubtest rocketgram._core` in tests/run.
 import os
 from collections.abc import Callable, Iterator, Sequence
-from typing import Any, Literal, final
+from typing import Any, Literal, TypeAlias, final
 
 import numpy as np
 import numpy.typing as npt
 
-_Path = str | os.PathLike[str]
-_Float1 = npt.NDArray[np.float64]
-_Float2 = npt.NDArray[np.float64]
-_Float3 = npt.NDArray[np.float64]
+_Path: TypeAlias = str | os.PathLike[str]
+_Float1: TypeAlias = npt.NDArray[np.float64]
+_Float2: TypeAlias = npt.NDArray[np.float64]
+_Float3: TypeAlias = npt.NDArray[np.float64]
 # The names of the core's name tables (rocketgram_core::Named): model, gravity, k_scale.
-_Model = Literal["fm", "curve", "atmosphere"]
-_Gravity = Literal["constant", "inverse_square"]
-_Scale = Literal["log", "linear"]
+_Model: TypeAlias = Literal["fm", "curve", "atmosphere"]
+_Gravity: TypeAlias = Literal["constant", "inverse_square"]
+_Scale: TypeAlias = Literal["log", "linear"]
 
 __all__ = [
+    "FLAG_HIGH_MACH",
+    "FLAG_LOW_THRUST_TO_WEIGHT",
+    "FLAG_NO_LIFTOFF",
+    "MAX_FLIGHTS",
     "BatchReport",
     "BestMass",
     "Catalog",
@@ -24,10 +28,6 @@ __all__ = [
     "DelayLine",
     "DownloadError",
     "DragTable",
-    "FLAG_HIGH_MACH",
-    "FLAG_LOW_THRUST_TO_WEIGHT",
-    "FLAG_NO_LIFTOFF",
-    "MAX_FLIGHTS",
     "Failure",
     "FetchReport",
     "FileAccessError",
@@ -221,6 +221,7 @@ class Catalog:
     def __len__(self) -> int: ...
 
 def read_motor_file(path: _Path) -> Motor: ...
+
 @final
 class Trajectory:
     @property
@@ -308,6 +309,7 @@ def flight(
     cd_uncertainty: float | str | None = None,
     mass_uncertainty: float | str | None = None,
 ) -> FlightResult: ...
+
 MAX_FLIGHTS: int
 
 def flights(
@@ -326,6 +328,7 @@ def flights(
     steps: int | None = None,
     segment_steps: int | None = None,
 ) -> dict[str, Any]: ...
+
 @final
 class Surfaces:
     @property
@@ -599,7 +602,6 @@ class Results:
     def __contains__(self, key: str, /) -> bool: ...
 
 def open_results(path: _Path) -> Results: ...
-
 def cli_main(
     argv: Sequence[str],
     draw: Callable[[str, dict[str, Any]], int],
@@ -609,10 +611,10 @@ def parse_length(text: str) -> float: ...
 def parse_diameter(text: str) -> float: ...
 def parse_mass(text: str) -> float: ...
 
-_RangeMethod = Literal["corners", "edge_search", "sampled"]
-_DelayKind = Literal["sold", "drilled", "listed"]
-_Units = Literal["metric", "imperial"]
-_Value = float | str
+_RangeMethod: TypeAlias = Literal["corners", "edge_search", "sampled"]
+_DelayKind: TypeAlias = Literal["sold", "drilled", "listed"]
+_Units: TypeAlias = Literal["metric", "imperial"]
+_Value: TypeAlias = float | str
 
 @final
 class DragTable:
@@ -637,6 +639,7 @@ def read_drag_table(
     *,
     format: Literal["two_column", "rasaero", "openrocket"] | None = None,
 ) -> DragTable: ...
+
 @final
 class Rocket:
     def __new__(
@@ -817,7 +820,9 @@ class GuideResult:
     def table(self, *, units: _Units = "metric") -> str: ...
     def to_csv(self, *, units: _Units = "metric") -> str: ...
     def to_json(self) -> str: ...
-    def records(self, *, units: _Units = "metric") -> list[dict[str, float | str | bool | None]]: ...
+    def records(
+        self, *, units: _Units = "metric"
+    ) -> list[dict[str, float | str | bool | None]]: ...
     def to_dataframe(self, *, units: _Units = "metric") -> Any: ...
 
 def guide(

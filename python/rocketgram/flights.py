@@ -102,9 +102,7 @@ def flights(
     """
     given = {"mass": mass, "k": k, "diameter": diameter, "cd": cd}
     try:
-        shape = np.broadcast_shapes(
-            *(np.shape(v) for v in given.values() if v is not None)
-        )
+        shape = np.broadcast_shapes(*(np.shape(v) for v in given.values() if v is not None))
     except ValueError as e:
         shapes = ", ".join(f"{n} {np.shape(v)}" for n, v in given.items() if v is not None)
         raise _invalid("mass", f"the arrays do not broadcast together: {shapes}") from e

@@ -247,9 +247,7 @@ def _readout(point: RocketPoint, u: Units) -> str:
     cd = f"Cd {point.cd:.3g}" + (f" ± {point.cd_uncertainty:.2g}" if point.cd_uncertainty else "")
     if point.cd_table:
         cd += " (low Mach; Cd(Mach) table flown)"
-    lines = [
-        f"{name}: {u.mass_text(point.mass_kg)} at liftoff, K {point.k_kg_m:.4g} kg/m, {cd}"
-    ]
+    lines = [f"{name}: {u.mass_text(point.mass_kg)} at liftoff, K {point.k_kg_m:.4g} kg/m, {cd}"]
     if point.flight_status != "apex":
         lines.append(f"no flight: {point.flight_status.replace('_', ' ')}")
         return "\n".join(lines)
@@ -418,8 +416,10 @@ class _Labels:
         u = centre[:, 0] - self.x0
         v = centre[:, 1] - self.y0
         inside: np.ndarray = (
-            (u - half_x > 2) & (u + half_x < self.width - 2)
-            & (v - half_y > 2) & (v + half_y < self.height - 2)
+            (u - half_x > 2)
+            & (u + half_x < self.width - 2)
+            & (v - half_y > 2)
+            & (v + half_y < self.height - 2)
         )
         return inside
 
@@ -495,9 +495,9 @@ class _Labels:
                 # so rotated corners cannot slip between samples into a placed label.
                 cells = self._box_cells(c, a, w, h, 13, 4, 1.15)
                 # Covering a label is all but forbidden; hiding bits of other lines is not.
-                cost = other_lines.ravel()[cells].sum(axis=1) + 1000.0 * (
-                    taken.ravel()[cells]
-                ).sum(axis=1)
+                cost = other_lines.ravel()[cells].sum(axis=1) + 1000.0 * (taken.ravel()[cells]).sum(
+                    axis=1
+                )
                 if self.placed:
                     p = np.asarray(self.placed)
                     dist = np.min(
@@ -590,25 +590,52 @@ def _mark_rocket(ax: Axes, point: RocketPoint, u: Units, labels: _Labels) -> Non
         m_lo, m_hi = point.mass_range_kg
         ax.add_artist(
             Rectangle(
-                (m_lo, k_lo), m_hi - m_lo, k_hi - k_lo, fill=False, edgecolor=ROCKET_COLOR,
-                linewidth=1.0, zorder=7, gid="rocket:box",
+                (m_lo, k_lo),
+                m_hi - m_lo,
+                k_hi - k_lo,
+                fill=False,
+                edgecolor=ROCKET_COLOR,
+                linewidth=1.0,
+                zorder=7,
+                gid="rocket:box",
             )
         )
         corners = np.array([[m_lo, k_lo], [m_hi, k_lo], [m_hi, k_hi], [m_lo, k_hi], [m_lo, k_lo]])
         labels.curve(ax.transData.transform(corners), 3.0)
     if point.k_range_kg_m is not None:
-        ax.plot([m, m], [k_lo, k_hi], color=ROCKET_COLOR, linewidth=2.0, zorder=7,
-                solid_capstyle="butt", gid="rocket:cd_range")
+        ax.plot(
+            [m, m],
+            [k_lo, k_hi],
+            color=ROCKET_COLOR,
+            linewidth=2.0,
+            zorder=7,
+            solid_capstyle="butt",
+            gid="rocket:cd_range",
+        )
         for kk in (k_lo, k_hi):
             ax.plot([m], [kk], marker="_", markersize=9, color=ROCKET_COLOR, zorder=7)
         labels.curve(ax.transData.transform(np.array([[m, k_lo], [m, k_hi]])), 3.0)
-    ax.plot([m], [k], marker="o", markersize=7, markerfacecolor="white",
-            markeredgecolor=ROCKET_COLOR, markeredgewidth=1.6, zorder=8, gid="rocket:point")
+    ax.plot(
+        [m],
+        [k],
+        marker="o",
+        markersize=7,
+        markerfacecolor="white",
+        markeredgecolor=ROCKET_COLOR,
+        markeredgewidth=1.6,
+        zorder=8,
+        gid="rocket:point",
+    )
     text = _readout(point, u)
     (x_lo, x_hi), (y_lo, y_hi) = ax.get_xlim(), ax.get_ylim()
     bbox = ax.get_window_extent()
-    box_style = {"boxstyle": "round,pad=0.3", "fc": "white", "ec": ROCKET_COLOR, "lw": 0.6,
-                 "alpha": 0.92}
+    box_style = {
+        "boxstyle": "round,pad=0.3",
+        "fc": "white",
+        "ec": ROCKET_COLOR,
+        "lw": 0.6,
+        "alpha": 0.92,
+    }
     if not (x_lo <= m <= x_hi and y_lo <= k <= y_hi):
         # Off the chart: the readout in the panel's upper right corner, saying so.
         text += "\n(the rocket lies outside this chart)"
@@ -616,9 +643,19 @@ def _mark_rocket(ax: Axes, point: RocketPoint, u: Units, labels: _Labels) -> Non
         right, up = False, False
         off = (0.0, 0.0)
         ax.annotate(
-            text, (1.0, 1.0), xytext=(-6, -6), xycoords="axes fraction",
-            textcoords="offset points", fontsize=7, color=ROCKET_COLOR, ha="right", va="top",
-            multialignment="left", zorder=9, bbox=box_style, gid="rocket:readout",
+            text,
+            (1.0, 1.0),
+            xytext=(-6, -6),
+            xycoords="axes fraction",
+            textcoords="offset points",
+            fontsize=7,
+            color=ROCKET_COLOR,
+            ha="right",
+            va="top",
+            multialignment="left",
+            zorder=9,
+            bbox=box_style,
+            gid="rocket:readout",
         )
     else:
         # The readout goes into the quarter of the panel opposite the marker, near it.
@@ -627,11 +664,20 @@ def _mark_rocket(ax: Axes, point: RocketPoint, u: Units, labels: _Labels) -> Non
         up = py < bbox.y0 + 0.5 * bbox.height
         off = (14 if right else -14, 14 if up else -14)
         ax.annotate(
-            text, (m, k), xytext=off, textcoords="offset points", fontsize=7,
-            color=ROCKET_COLOR, ha="left" if right else "right", va="bottom" if up else "top",
-            multialignment="left", zorder=9, bbox=box_style,
+            text,
+            (m, k),
+            xytext=off,
+            textcoords="offset points",
+            fontsize=7,
+            color=ROCKET_COLOR,
+            ha="left" if right else "right",
+            va="bottom" if up else "top",
+            multialignment="left",
+            zorder=9,
+            bbox=box_style,
             arrowprops={"arrowstyle": "-", "color": ROCKET_COLOR, "lw": 0.6},
-            gid="rocket:readout", annotation_clip=False,
+            gid="rocket:readout",
+            annotation_clip=False,
         )
     # Keep the level labels off the readout box: mark its cells as taken.
     widths = [_text_size_pt(line, 7.0) for line in text.splitlines()]
@@ -674,7 +720,6 @@ def _default_axis(axis: Any) -> None:
     if not isinstance(axis.get_major_locator(), AutoLocator):
         axis.set_major_locator(AutoLocator())
         axis.set_major_formatter(ScalarFormatter())
-
 
 
 def _draw_lines(
@@ -838,13 +883,17 @@ def _legend_spec(
         else:
             what = "listed delay (may be drilled)"
         entries.append(
-            _entry("line", color=DELAY_COLOR, linestyle="--",
-                   label=f"{what}: ejection at apogee")
+            _entry("line", color=DELAY_COLOR, linestyle="--", label=f"{what}: ejection at apogee")
         )
         if drilled:
             entries.append(
-                _entry("line", color=DELAY_COLOR, linestyle="-.", linewidth=0.9,
-                       label="drilled delay (AeroTech's drilling tool)")
+                _entry(
+                    "line",
+                    color=DELAY_COLOR,
+                    linestyle="-.",
+                    linewidth=0.9,
+                    label="drilled delay (AeroTech's drilling tool)",
+                )
             )
         if point is not None and point.flight_status == "apex":
             which = "the rocket's candidate delays"
@@ -854,7 +903,11 @@ def _legend_spec(
             which = "each delay"
         entries.append(
             _entry(
-                "patch", facecolor=DELAY_COLOR, alpha=0.2, edgecolor=DELAY_COLOR, linestyle=":",
+                "patch",
+                facecolor=DELAY_COLOR,
+                alpha=0.2,
+                edgecolor=DELAY_COLOR,
+                linestyle=":",
                 label=f"±{tolerance:g} s band (ejection near apogee): {which}",
             )
         )
@@ -870,14 +923,19 @@ def _legend_spec(
         )
     for best, color, label in _best_mass_curves(nomo):
         if len(best) > 1:
-            entries.append(_entry("line", color=color, linestyle="-.", linewidth=1.6,
-                                  label=label))
+            entries.append(_entry("line", color=color, linestyle="-.", linewidth=1.6, label=label))
     if point is not None:
         seg = " (bar: K over Cd ±)" if point.k_range_kg_m is not None else ""
         entries.append(
-            _entry("line", color=ROCKET_COLOR, marker="o", markerfacecolor="white",
-                   linestyle="-" if seg else "none", linewidth=2.0,
-                   label=f"the rocket on this motor{seg}")
+            _entry(
+                "line",
+                color=ROCKET_COLOR,
+                marker="o",
+                markerfacecolor="white",
+                linestyle="-" if seg else "none",
+                linewidth=2.0,
+                label=f"the rocket on this motor{seg}",
+            )
         )
     return tuple(entries)
 
@@ -947,9 +1005,15 @@ def _k_grid(ax: Axes) -> None:
         xs += [0.0, 1.0, math.nan]
         yy += [y, y, math.nan]
     line = Line2D(
-        xs, yy, transform=ax.get_yaxis_transform(which="grid"),
-        color=matplotlib.rcParams["grid.color"], linestyle=matplotlib.rcParams["grid.linestyle"],
-        marker="", zorder=1.5, linewidth=_GRID["linewidth"], alpha=_GRID["alpha"],
+        xs,
+        yy,
+        transform=ax.get_yaxis_transform(which="grid"),
+        color=matplotlib.rcParams["grid.color"],
+        linestyle=matplotlib.rcParams["grid.linestyle"],
+        marker="",
+        zorder=1.5,
+        linewidth=_GRID["linewidth"],
+        alpha=_GRID["alpha"],
     )
     ax.add_artist(line)
 
@@ -1029,8 +1093,15 @@ def _drag_panels(ax_d: Axes, ax_rho: Axes, ax_atm: Axes, frame: _Frame) -> None:
             # Alternate along the curve so neighbouring labels do not line up.
             j = inside[int(len(inside) * (0.35 if n % 2 else 0.65))]
             ax_d.text(
-                cw[j], d_mm[j], f"{acw * 1e4:g}", fontsize=6.5, color=DRAG_COLOR,
-                ha="center", va="center", bbox=label_box, zorder=3,
+                cw[j],
+                d_mm[j],
+                f"{acw * 1e4:g}",
+                fontsize=6.5,
+                color=DRAG_COLOR,
+                ha="center",
+                va="center",
+                bbox=label_box,
+                zorder=3,
             )
     ax_d.set_xlim(0.2, 1.2)
     ax_d.set_ylim(d_lo, d_hi)
@@ -1049,8 +1120,14 @@ def _drag_panels(ax_d: Axes, ax_rho: Axes, ax_atm: Axes, frame: _Frame) -> None:
         y = rho_lo * acw
         if k_lo * 1.05 <= y <= k_hi / 1.15:
             ax_rho.text(
-                rho_lo + 0.01, y, f"{acw * 1e4:g}", fontsize=6.5, color=DRAG_COLOR,
-                ha="left", va="bottom", zorder=3,
+                rho_lo + 0.01,
+                y,
+                f"{acw * 1e4:g}",
+                fontsize=6.5,
+                color=DRAG_COLOR,
+                ha="left",
+                va="bottom",
+                zorder=3,
             )
     ax_rho.axvline(rho_site, color=DELAY_COLOR, linestyle="--", linewidth=0.9)
     ax_rho.set_xlim(rho_lo, rho_hi)
@@ -1074,9 +1151,13 @@ def _drag_panels(ax_d: Axes, ax_rho: Axes, ax_atm: Axes, frame: _Frame) -> None:
         linewidth=0.9,
     )
     ax_atm.text(
-        rho_site - 0.01, (site_altitude_m + 0.04 * h_top) * h_factor,
+        rho_site - 0.01,
+        (site_altitude_m + 0.04 * h_top) * h_factor,
         f"site {u.height_text(site_altitude_m)}: ρ = {rho_site:.3f}",
-        fontsize=6.5, color=DELAY_COLOR, ha="right", va="bottom",
+        fontsize=6.5,
+        color=DELAY_COLOR,
+        ha="right",
+        va="bottom",
     )
     ax_atm.set_xlim(rho_lo, rho_hi)
     ax_atm.set_ylim(0.0, h_top * h_factor)
@@ -1213,26 +1294,43 @@ def _draw(
     if shaded:
         coast = np.where(s.no_liftoff, np.nan, s.coast_time_s)
         margin = np.min(
-            [np.abs(coast - d.delay_s) - d.tolerance_s for d in nomo.delay_lines
-             if d.delay_s in shaded],
+            [
+                np.abs(coast - d.delay_s) - d.tolerance_s
+                for d in nomo.delay_lines
+                if d.delay_s in shaded
+            ],
             axis=0,
         )
         if np.nanmin(margin) < 0:
             ax.contourf(
-                mass, k, margin, levels=[np.nanmin(margin) - 1.0, 0.0],
-                colors=[DELAY_COLOR], alpha=_BAND_ALPHA, zorder=2,
+                mass,
+                k,
+                margin,
+                levels=[np.nanmin(margin) - 1.0, 0.0],
+                colors=[DELAY_COLOR],
+                alpha=_BAND_ALPHA,
+                zorder=2,
             )
     sold = point.sold_delays_s if point is not None else None
     for d in nomo.delay_lines:
         drilled = sold is not None and d.delay_s not in sold
         if d.delay_s in shaded:
             _draw_lines(
-                ax, [d.early_edge, d.late_edge], color=DELAY_COLOR, labels=labels,
-                linewidth=0.5, linestyle=":", weight=0.3,
+                ax,
+                [d.early_edge, d.late_edge],
+                color=DELAY_COLOR,
+                labels=labels,
+                linewidth=0.5,
+                linestyle=":",
+                weight=0.3,
             )
         _draw_lines(
-            ax, [d.center], color=DELAY_COLOR, labels=labels,
-            text=(lambda ln: f"{_format_value(ln.target)} s drilled") if drilled
+            ax,
+            [d.center],
+            color=DELAY_COLOR,
+            labels=labels,
+            text=(lambda ln: f"{_format_value(ln.target)} s drilled")
+            if drilled
             else (lambda ln: f"delay {_format_value(ln.target)} s"),
             linewidth=0.9 if drilled else 1.4,
             linestyle="-." if drilled else "--",
@@ -1240,11 +1338,17 @@ def _draw(
 
     # Plain "500 m" / "12 s" labels: colour and unit say which family (see the legend).
     _draw_lines(
-        ax, nomo.apogee_lines, color=APOGEE_COLOR, labels=labels,
+        ax,
+        nomo.apogee_lines,
+        color=APOGEE_COLOR,
+        labels=labels,
         text=lambda ln: u.level_text(ln.target),
     )
     _draw_lines(
-        ax, nomo.apex_time_lines, color=APEX_TIME_COLOR, labels=labels,
+        ax,
+        nomo.apex_time_lines,
+        color=APEX_TIME_COLOR,
+        labels=labels,
         text=lambda ln: f"{_format_value(ln.target)} s",
     )
 
@@ -1340,8 +1444,16 @@ def _layer(fig: Figure, name: str) -> Iterator[None]:
         if fig._rocketgram_frame != keys["frame"]:  # type: ignore[attr-defined]
             raise ValueError("the figure holds the frame of another nomogram")
         hide = [
-            *ax.lines, *ax.patches, *ax.texts, *ax.collections, *ax.images,
-            *ax.spines.values(), ax.xaxis, top, *fig.texts, *fig.legends,
+            *ax.lines,
+            *ax.patches,
+            *ax.texts,
+            *ax.collections,
+            *ax.images,
+            *ax.spines.values(),
+            ax.xaxis,
+            top,
+            *fig.texts,
+            *fig.legends,
         ]
     elif name == "legend":
         if fig._rocketgram_legend != keys["legend"]:  # type: ignore[attr-defined]
@@ -1361,7 +1473,9 @@ def _layer(fig: Figure, name: str) -> Iterator[None]:
             a.set_visible(v)
 
 
-def flight(result: FlightResult, *, motor: Motor | None = None, fig: Figure | None = None) -> Figure:
+def flight(
+    result: FlightResult, *, motor: Motor | None = None, fig: Figure | None = None
+) -> Figure:
     """Height, velocity and acceleration of one flight over time.
 
     Burnout ``t_B`` and apex ``t_S`` are marked, and when ``motor`` is given the times its
@@ -1390,7 +1504,9 @@ def flight(result: FlightResult, *, motor: Motor | None = None, fig: Figure | No
 
     traj = result.trajectory
     if traj is None:
-        raise ValueError("the result has no trajectory: call rocketgram.flight(..., trajectory=True)")
+        raise ValueError(
+            "the result has no trajectory: call rocketgram.flight(..., trajectory=True)"
+        )
     if fig is None:
         fig = plt.figure(figsize=(8.27, 8.0))
     else:
@@ -1413,19 +1529,36 @@ def flight(result: FlightResult, *, motor: Motor | None = None, fig: Figure | No
                 ax.axvline(result.t_b + d, color=DELAY_COLOR, linestyle=":", linewidth=0.9)
     top = axes[0]
     top.annotate(
-        f"burnout $t_B$ = {result.t_b:.2f} s", (result.t_b, 0.02), xycoords=("data", "axes fraction"),
-        rotation=90, fontsize=7, color=APEX_TIME_COLOR, ha="right", va="bottom",
+        f"burnout $t_B$ = {result.t_b:.2f} s",
+        (result.t_b, 0.02),
+        xycoords=("data", "axes fraction"),
+        rotation=90,
+        fontsize=7,
+        color=APEX_TIME_COLOR,
+        ha="right",
+        va="bottom",
     )
     top.annotate(
         f"apex $t_S$ = {result.t_s:.2f} s, $h_S$ = {result.h_s:.0f} m",
-        (result.t_s, 0.02), xycoords=("data", "axes fraction"),
-        rotation=90, fontsize=7, color=APOGEE_COLOR, ha="right", va="bottom",
+        (result.t_s, 0.02),
+        xycoords=("data", "axes fraction"),
+        rotation=90,
+        fontsize=7,
+        color=APOGEE_COLOR,
+        ha="right",
+        va="bottom",
     )
     if motor is not None:
         for d in motor.delays_s:
             top.annotate(
-                f"delay {d:g} s", (result.t_b + d, 0.98), xycoords=("data", "axes fraction"),
-                rotation=90, fontsize=7, color=DELAY_COLOR, ha="right", va="top",
+                f"delay {d:g} s",
+                (result.t_b + d, 0.98),
+                xycoords=("data", "axes fraction"),
+                rotation=90,
+                fontsize=7,
+                color=DELAY_COLOR,
+                ha="right",
+                va="top",
             )
     axes[-1].set_xlabel("time from ignition (s)")
     fig.suptitle(

@@ -123,7 +123,7 @@ class _Progress:
         frac = self.done / self.total
         if self.tty:
             width = 30
-            filled = int(round(width * frac))
+            filled = round(width * frac)
             bar = "#" * filled + "." * (width - filled)
             self.stream.write(
                 f"\r[{bar}] {self.done}/{self.total} {self.unit}  {rate:4.1f}/s  "
@@ -167,9 +167,7 @@ def _contents_page(
     """One page of the contents table, drawn as text (crisp and searchable in the PDF)."""
     fig.clear()
     fig.text(0.06, 0.93, title, fontsize=15, weight="bold")
-    fig.text(
-        0.94, 0.93, f"contents {page}/{pages}", fontsize=9, ha="right", color="#555555"
-    )
+    fig.text(0.94, 0.93, f"contents {page}/{pages}", fontsize=9, ha="right", color="#555555")
     columns = [
         (0.06, "left", "page"),
         (0.12, "left", "manufacturer"),
@@ -184,8 +182,7 @@ def _contents_page(
     for x, ha, head in columns:
         fig.text(x, top, head, fontsize=8.5, weight="bold", ha=ha)
     fig.add_artist(_hline(fig, top - 0.007))
-    fig.text(0.06, 0.045, "delays: P = plugged (no ejection charge)", fontsize=7.5,
-             color="#555555")
+    fig.text(0.06, 0.045, "delays: P = plugged (no ejection charge)", fontsize=7.5, color="#555555")
     for i, row in enumerate(rows):
         y = top - (i + 1) * step - 0.004
         if i % 2 == 1:
@@ -204,7 +201,12 @@ def _band(fig: Figure, y: float, h: float):  # type: ignore[no-untyped-def]
     from matplotlib.patches import Rectangle
 
     return Rectangle(
-        (0.055, y - h / 2), 0.89, h, transform=fig.transFigure, fc="#eef1f5", ec="none",
+        (0.055, y - h / 2),
+        0.89,
+        h,
+        transform=fig.transFigure,
+        fc="#eef1f5",
+        ec="none",
         zorder=-1,
     )
 
@@ -357,9 +359,7 @@ def render_pdf(
     FigureCanvasAgg(fig)
     creation_date()  # a bad $SOURCE_DATE_EPOCH is refused before any work
     bar = _Progress(len(nomos), progress)
-    fd, temp_name = tempfile.mkstemp(
-        prefix=f".{target.name}.", suffix=".part", dir=target.parent
-    )
+    fd, temp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
     os.close(fd)
     pngs: list[Path] = []
 
@@ -376,8 +376,7 @@ def render_pdf(
         for g in range(n_guide):
             chunk = guide_rows[g * GUIDE_ROWS : (g + 1) * GUIDE_ROWS]
             assert rocket is not None
-            _guide_page(fig, chunk, g + 1, n_guide, rocket, u, catalog is not None,
-                        len(nomos))
+            _guide_page(fig, chunk, g + 1, n_guide, rocket, u, catalog is not None, len(nomos))
             save()
         for c in range(n_contents):
             chunk = rows[c * CONTENTS_ROWS : (c + 1) * CONTENTS_ROWS]
@@ -390,12 +389,22 @@ def render_pdf(
                 helpers = 0
                 if source is not None and all(isinstance(r, NomogramRecord) for r in items):
                     helpers = max(0, min(workers, len(nomos) // MIN_PAGES_PER_PROCESS) - 1)
-                indices = [r.index if isinstance(r, NomogramRecord) else i
-                           for i, r in enumerate(items)]
+                indices = [
+                    r.index if isinstance(r, NomogramRecord) else i for i, r in enumerate(items)
+                ]
                 jobs = _plan(nomos, indices, first_page, png_path, points, u.name)
                 pngs = _stamped_pdf(
-                    nomos, jobs, contents, fig, Path(temp_name), title, png_path, dpi, bar,
-                    Path(source) if source is not None and helpers else None, helpers,
+                    nomos,
+                    jobs,
+                    contents,
+                    fig,
+                    Path(temp_name),
+                    title,
+                    png_path,
+                    dpi,
+                    bar,
+                    Path(source) if source is not None and helpers else None,
+                    helpers,
                 )
             else:
                 with PdfPages(
@@ -439,6 +448,7 @@ def render_pdf(
 #: Rows of the guide table per page.
 GUIDE_ROWS = 34
 
+
 def _rocket_pages(
     items: Sequence[NomogramRecord | Nomogram],
     nomos: Sequence[Nomogram],
@@ -469,8 +479,11 @@ def _rocket_pages(
                 continue
             try:
                 result = guide(
-                    catalog, rocket, site_altitude=nomo.site_altitude_m,
-                    temperature_offset=nomo.temperature_offset_k, model=nomo.model,
+                    catalog,
+                    rocket,
+                    site_altitude=nomo.site_altitude_m,
+                    temperature_offset=nomo.temperature_offset_k,
+                    model=nomo.model,
                 )
             except MotorLookupError:  # no catalogue motor fits the rocket at all
                 result = None
@@ -486,9 +499,7 @@ def _rocket_pages(
         settings = item.nomogram_kwargs() if isinstance(item, NomogramRecord) else None
         point = plot.rocket_point(nomo, rocket, entry=entry, settings=settings)
         if catalog is not None and entry is None:
-            point = dataclasses.replace(
-                point, status="does not fit the rocket's motor mount"
-            )
+            point = dataclasses.replace(point, status="does not fit the rocket's motor mount")
         points.append(point)
         if entry is not None:
             fit_pages.setdefault((m.manufacturer, m.designation), i)
@@ -553,8 +564,9 @@ def _guide_page(
     name = rocket.name or "the rocket"
     fig.text(0.06, 0.93, f"Motor guide: {name}", fontsize=15, weight="bold")
     fig.text(0.94, 0.93, f"guide {page}/{pages}", fontsize=9, ha="right", color="#555555")
-    cd = f"Cd {rocket.cd:.3g}" + (f" ± {rocket.cd_uncertainty:.2g}" if rocket.cd_uncertainty
-                                  else "")
+    cd = f"Cd {rocket.cd:.3g}" + (
+        f" ± {rocket.cd_uncertainty:.2g}" if rocket.cd_uncertainty else ""
+    )
     if rocket.drag_table is not None:
         cd = "Cd(Mach) table, low-Mach " + cd
     dry = f"dry mass {u.mass_text(rocket.dry_mass_kg)}"
@@ -562,7 +574,8 @@ def _guide_page(
         dry += f" ± {u.small_mass_text(rocket.dry_mass_uncertainty_kg)}"
     limit = rocket.max_motor_length_m
     fig.text(
-        0.06, 0.905,
+        0.06,
+        0.905,
         f"{dry},  body diameter {u.diameter_text(rocket.diameter_m)},  {cd},  motor mount "
         f"{u.diameter_text(rocket.mount_diameter_m)}"
         + (f" (motors up to {u.diameter_text(limit)} long)" if limit else "")
@@ -570,18 +583,24 @@ def _guide_page(
         fontsize=9,
     )
     if not guided:
-        fig.text(0.06, 0.85, "No catalogue given: which motors fit, and their status, are not "
-                 "known; each motor page shows the rocket's flight.", fontsize=10)
+        fig.text(
+            0.06,
+            0.85,
+            "No catalogue given: which motors fit, and their status, are not "
+            "known; each motor page shows the rocket's flight.",
+            fontsize=10,
+        )
         return
     fig.text(
-        0.06, 0.885,
+        0.06,
+        0.885,
         f"{len(rows) if pages == 1 else 'these'} of the {motors} motors in this file fit "
         "(the guide's order: lowest apogee first); each motor's page marks the rocket.",
-        fontsize=8.5, color="#555555",
+        fontsize=8.5,
+        color="#555555",
     )
     if not rows:
-        fig.text(0.06, 0.83, "No motor of this file fits the rocket's motor mount.",
-                 fontsize=10)
+        fig.text(0.06, 0.83, "No motor of this file fits the rocket's motor mount.", fontsize=10)
         return
     h, speed = u.height[1], "ft/s" if u.imperial else "m/s"
     columns = [
@@ -602,11 +621,13 @@ def _guide_page(
         fig.text(x, top, head, fontsize=8, weight="bold", ha=ha)
     fig.add_artist(_hline(fig, top - 0.007))
     fig.text(
-        0.06, 0.045,
+        0.06,
+        0.045,
         "times in s: to apogee from ignition; ideal delay = apogee time − burnout time; nearest "
         "of the motor's delays (sold or drilled where the guide knows); liftoff mass with the "
         "motor; T/W at liftoff",
-        fontsize=7.5, color="#555555",
+        fontsize=7.5,
+        color="#555555",
     )
     for i, row in enumerate(rows):
         y = top - (i + 1) * step - 0.004
@@ -715,9 +736,14 @@ class _Part:
 
         layers = {layer for _, layer in job.new_stamps}
         full = self.png_dir is not None
-        plot._draw(nomo, self.fig, frame=full or "frame" in layers,
-                   legend=full or "legend" in layers, point=job.point,
-                   unit_system=job.units)
+        plot._draw(
+            nomo,
+            self.fig,
+            frame=full or "frame" in layers,
+            legend=full or "legend" in layers,
+            point=job.point,
+            unit_system=job.units,
+        )
         made = {}
         for sid, layer in job.new_stamps:
             with plot._layer(self.fig, layer):
@@ -730,8 +756,13 @@ class _Part:
         if self.png_dir is not None and job.png is not None:
             png = str(self.png_dir / job.png)
             self.fig.savefig(png, dpi=self.dpi, format="png")
-        return {"position": job.position, "page": page, "stamps": made, "png": png,
-                "designation": nomo.motor.designation}
+        return {
+            "position": job.position,
+            "page": page,
+            "stamps": made,
+            "png": png,
+            "designation": nomo.motor.designation,
+        }
 
     def close(self) -> None:
         self.pdf.close()
@@ -766,8 +797,16 @@ def _stamped_pdf(
         for h in range(helpers):
             proc = ctx.Process(
                 target=_helper,
-                args=(h + 1, str(source), str(parts_dir / f"part{h + 1}.pdf"), jobs,
-                      str(png_dir) if png_dir else None, dpi, counter, messages),
+                args=(
+                    h + 1,
+                    str(source),
+                    str(parts_dir / f"part{h + 1}.pdf"),
+                    jobs,
+                    str(png_dir) if png_dir else None,
+                    dpi,
+                    counter,
+                    messages,
+                ),
                 daemon=True,
             )
             proc.start()
@@ -856,16 +895,27 @@ def _mp_context() -> Any:
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(
-            ["rocketgram.render", "rocketgram.plot", "matplotlib.figure",
-             "matplotlib.backends.backend_pdf", "matplotlib.backends.backend_agg"]
+            [
+                "rocketgram.render",
+                "rocketgram.plot",
+                "matplotlib.figure",
+                "matplotlib.backends.backend_pdf",
+                "matplotlib.backends.backend_agg",
+            ]
         )
         return ctx
     return multiprocessing.get_context("spawn")
 
 
 def _helper(
-    part: int, source: str, out: str, jobs: list[_Job], png_dir: str | None, dpi: int,
-    counter: Any, messages: Any,
+    part: int,
+    source: str,
+    out: str,
+    jobs: list[_Job],
+    png_dir: str | None,
+    dpi: int,
+    counter: Any,
+    messages: Any,
 ) -> None:
     """Helper process: draws jobs (the next one from ``counter``) of ``source`` into ``out``
     and reports each on ``messages``; then ``("done", part, out)``, or ``("error", part,
@@ -986,7 +1036,10 @@ class _Pdf:
             self.file.newPage(width, height)
             try:
                 renderer = mixed(
-                    fig, width, height, dpi,
+                    fig,
+                    width,
+                    height,
+                    dpi,
                     _text_renderer()(self.file, dpi, height, width, self.texts),
                 )
                 fig.draw(renderer)
@@ -1043,7 +1096,11 @@ def _text_renderer() -> Any:
 
     class TextRenderer(base):  # type: ignore[misc]
         def __init__(
-            self, file: Any, image_dpi: float, height: float, width: float,
+            self,
+            file: Any,
+            image_dpi: float,
+            height: float,
+            width: float,
             texts: dict[Any, bytes],
         ) -> None:
             super().__init__(file, image_dpi, height, width)
@@ -1057,8 +1114,15 @@ def _text_renderer() -> Any:
             return found
 
         def draw_text(
-            self, gc: Any, x: float, y: float, s: str, prop: Any, angle: float,
-            ismath: Any = False, mtext: Any = None,
+            self,
+            gc: Any,
+            x: float,
+            y: float,
+            s: str,
+            prop: Any,
+            angle: float,
+            ismath: Any = False,
+            mtext: Any = None,
         ) -> None:
             if (
                 ismath

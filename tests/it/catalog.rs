@@ -99,7 +99,7 @@ fn whole_catalogue_counts_match_the_survey() {
     let formats = |f: FileFormat| {
         cat.motors()
             .iter()
-            .flat_map(|m| m.curves())
+            .flat_map(rocketgram_io::catalog::CatalogMotor::curves)
             .filter(|c| c.format == f)
             .count()
     };

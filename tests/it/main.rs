@@ -21,6 +21,7 @@ mod results;
 use std::path::PathBuf;
 
 /// The repository root.
+#[must_use]
 pub fn repo_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .parent()
@@ -29,12 +30,14 @@ pub fn repo_root() -> PathBuf {
 }
 
 /// Hand-written fixture files of this repository (`tests/it/fixtures/handmade`).
+#[must_use]
 pub fn fixture(name: &str) -> PathBuf {
     repo_root().join("tests/it/fixtures/handmade").join(name)
 }
 
 /// The shared real catalogue (`rocketgram_tests::catalog::dir`); panics with instructions when
 /// it is missing.
+#[must_use]
 pub fn shared_catalog() -> PathBuf {
     rocketgram_tests::catalog::shared_dir()
 }

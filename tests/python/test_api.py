@@ -96,20 +96,56 @@ def test_flight_equals_cli_json(j350w: rocketgram.Motor, model: str) -> None:
     if exe is None:
         pytest.skip("rocketgram CLI not built (cargo build -p rocketgram-cli)")
     out = subprocess.run(
-        [str(exe), "--catalog", str(catalog_dir()), "flight", "--motor", "J350W",
-         "--manufacturer", "AeroTech", "--mass", "4.5kg", "--diameter", "120mm", "--cd",
-         "0.75", "--site-altitude", "1400m", "--model", model, "--json"],
-        check=True, capture_output=True, text=True,
+        [
+            str(exe),
+            "--catalog",
+            str(catalog_dir()),
+            "flight",
+            "--motor",
+            "J350W",
+            "--manufacturer",
+            "AeroTech",
+            "--mass",
+            "4.5kg",
+            "--diameter",
+            "120mm",
+            "--cd",
+            "0.75",
+            "--site-altitude",
+            "1400m",
+            "--model",
+            model,
+            "--json",
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
     ).stdout
     cli = json.loads(out)
-    r = rocketgram.flight(j350w, mass=4.5, diameter=0.12, cd=0.75, site_altitude=1400.0,
-                          model=model)
+    r = rocketgram.flight(
+        j350w, mass=4.5, diameter=0.12, cd=0.75, site_altitude=1400.0, model=model
+    )
     apex = cli["apex"]
-    for name in ("t_0", "t_b", "h_b", "v_b", "t_s", "h_s", "max_velocity_m_s", "max_mach",
-                 "thrust_to_weight"):
+    for name in (
+        "t_0",
+        "t_b",
+        "h_b",
+        "v_b",
+        "t_s",
+        "h_s",
+        "max_velocity_m_s",
+        "max_mach",
+        "thrust_to_weight",
+    ):
         assert getattr(r, name) == apex[name], name
-    for name in ("liftoff_mass_kg", "k_site_kg_m", "ideal_delay_s", "nearest_delay_s",
-                 "delay_error_s", "site_density_kg_m3"):
+    for name in (
+        "liftoff_mass_kg",
+        "k_site_kg_m",
+        "ideal_delay_s",
+        "nearest_delay_s",
+        "delay_error_s",
+        "site_density_kg_m3",
+    ):
         assert getattr(r, name) == cli[name], name
     assert cli["model"] == r.model == model
     assert len(r.warnings) == len(cli["warnings"])
@@ -122,14 +158,37 @@ def test_steps_equal_cli_json(j350w: rocketgram.Motor) -> None:
     if exe is None:
         pytest.skip("rocketgram CLI not built (cargo build -p rocketgram-cli)")
     out = subprocess.run(
-        [str(exe), "--catalog", str(catalog_dir()), "flight", "--motor", "J350W",
-         "--manufacturer", "AeroTech", "--mass", "4.5kg", "--k", "0.01", "--steps", "8",
-         "--segment-steps", "2", "--gravity", "constant", "--rho", "1.1", "--json"],
-        check=True, capture_output=True, text=True,
+        [
+            str(exe),
+            "--catalog",
+            str(catalog_dir()),
+            "flight",
+            "--motor",
+            "J350W",
+            "--manufacturer",
+            "AeroTech",
+            "--mass",
+            "4.5kg",
+            "--k",
+            "0.01",
+            "--steps",
+            "8",
+            "--segment-steps",
+            "2",
+            "--gravity",
+            "constant",
+            "--rho",
+            "1.1",
+            "--json",
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
     ).stdout
     cli = json.loads(out)
-    coarse = rocketgram.flight(j350w, mass=4.5, k=0.01, steps=8, segment_steps=2,
-                               gravity="constant", rho=1.1)
+    coarse = rocketgram.flight(
+        j350w, mass=4.5, k=0.01, steps=8, segment_steps=2, gravity="constant", rho=1.1
+    )
     assert coarse.h_s == cli["apex"]["h_s"] and coarse.t_s == cli["apex"]["t_s"]
     fine = rocketgram.flight(j350w, mass=4.5, k=0.01, gravity="constant", rho=1.1)
     assert coarse.h_s != fine.h_s

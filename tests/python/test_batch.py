@@ -15,8 +15,9 @@ MOTORS = ["H128W", "J350W"]
 
 
 def run(catalog: rocketgram.Catalog, path: Path, **kwargs: object) -> rocketgram.BatchReport:
-    return rocketgram.write_nomograms(catalog, path, motors=MOTORS, grid=12,
-                                      site_altitude=1400.0, **kwargs)  # type: ignore[arg-type]
+    return rocketgram.write_nomograms(
+        catalog, path, motors=MOTORS, grid=12, site_altitude=1400.0, **kwargs
+    )  # type: ignore[arg-type]
 
 
 def test_same_file_as_the_cli(catalog: rocketgram.Catalog, tmp_path: Path) -> None:
@@ -24,14 +25,30 @@ def test_same_file_as_the_cli(catalog: rocketgram.Catalog, tmp_path: Path) -> No
     if exe is None:
         pytest.skip("rocketgram CLI not built (cargo build -p rocketgram-cli)")
     calls: list[tuple[int, int, str, str | None]] = []
-    report = run(catalog, tmp_path / "py.mcap", threads=2,
-                 progress=lambda *a: calls.append(a))
+    report = run(catalog, tmp_path / "py.mcap", threads=2, progress=lambda *a: calls.append(a))
     cli_out = tmp_path / "cli.mcap"
     subprocess.run(
-        [str(exe), "--catalog", str(catalog_dir()), "nomograms", "--motor", "H128W", "--motor",
-         "J350W", "--grid", "12", "--site-altitude", "1400m", "--threads", "1", "--out",
-         str(cli_out)],
-        check=True, capture_output=True, text=True,
+        [
+            str(exe),
+            "--catalog",
+            str(catalog_dir()),
+            "nomograms",
+            "--motor",
+            "H128W",
+            "--motor",
+            "J350W",
+            "--grid",
+            "12",
+            "--site-altitude",
+            "1400m",
+            "--threads",
+            "1",
+            "--out",
+            str(cli_out),
+        ],
+        check=True,
+        capture_output=True,
+        text=True,
     )
     assert (tmp_path / "py.mcap").read_bytes() == cli_out.read_bytes()
     assert report.total == report.done == 2 and report.failed == []

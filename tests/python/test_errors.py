@@ -17,8 +17,13 @@ def test_hierarchy() -> None:
     assert issubclass(exc.MissingFileError, exc.FileAccessError)
     assert issubclass(exc.FileAccessError, OSError)
     assert issubclass(exc.MotorLookupError, LookupError)
-    for cls in (exc.CatalogError, exc.IntegrationError, exc.DownloadError, exc.MotorLookupError,
-                exc.ResultsFileError):
+    for cls in (
+        exc.CatalogError,
+        exc.IntegrationError,
+        exc.DownloadError,
+        exc.MotorLookupError,
+        exc.ResultsFileError,
+    ):
         assert issubclass(cls, exc.RocketgramError)
     assert exc.RocketgramError.__module__ == "rocketgram.exceptions"
 

@@ -37,8 +37,16 @@ def results_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     args = ["--catalog", str(catalog_dir()), "nomograms", "--manufacturer", "AeroTech"]
     for m in MOTORS:
         args += ["--motor", m]
-    args += ["--grid", "20", "--site-altitude", "1400m", "--apogee-line", "1234m",
-             "--out", str(out)]
+    args += [
+        "--grid",
+        "20",
+        "--site-altitude",
+        "1400m",
+        "--apogee-line",
+        "1234m",
+        "--out",
+        str(out),
+    ]
     run_cli(args)
     return out
 
@@ -185,9 +193,20 @@ def png_size(path: Path) -> tuple[int, int]:
 def test_render_command_writes_pdf_and_pngs(tmp_path: Path, results_file: Path) -> None:
     pdf, pngs = tmp_path / "out" / "at.pdf", tmp_path / "png"
     done = subprocess.run(
-        [sys.executable, "-m", "rocketgram", "render", str(results_file), "-o", str(pdf),
-         "--png", str(pngs)],
-        capture_output=True, text=True, check=False,
+        [
+            sys.executable,
+            "-m",
+            "rocketgram",
+            "render",
+            str(results_file),
+            "-o",
+            str(pdf),
+            "--png",
+            str(pngs),
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
     )
     assert done.returncode == 0, done.stderr
     assert pdf_pages(pdf) == 1 + 2  # contents + one per motor
@@ -201,9 +220,21 @@ def test_render_command_writes_pdf_and_pngs(tmp_path: Path, results_file: Path) 
 
     one = tmp_path / "one.pdf"
     done = subprocess.run(
-        [sys.executable, "-m", "rocketgram", "render", str(results_file), "-o", str(one),
-         "--motor", "J350W", "--no-progress"],
-        capture_output=True, text=True, check=False,
+        [
+            sys.executable,
+            "-m",
+            "rocketgram",
+            "render",
+            str(results_file),
+            "-o",
+            str(one),
+            "--motor",
+            "J350W",
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
     )
     assert done.returncode == 0, done.stderr
     assert pdf_pages(one) == 2
@@ -211,15 +242,35 @@ def test_render_command_writes_pdf_and_pngs(tmp_path: Path, results_file: Path) 
 
 def test_render_command_errors(tmp_path: Path, results_file: Path) -> None:
     done = subprocess.run(
-        [sys.executable, "-m", "rocketgram", "render", str(tmp_path / "none.mcap"), "-o",
-         str(tmp_path / "x.pdf")],
-        capture_output=True, text=True, check=False,
+        [
+            sys.executable,
+            "-m",
+            "rocketgram",
+            "render",
+            str(tmp_path / "none.mcap"),
+            "-o",
+            str(tmp_path / "x.pdf"),
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
     )
     assert done.returncode == 1 and "none.mcap" in done.stderr
     done = subprocess.run(
-        [sys.executable, "-m", "rocketgram", "render", str(results_file), "-o",
-         str(tmp_path / "x.pdf"), "--motor", "K550W"],
-        capture_output=True, text=True, check=False,
+        [
+            sys.executable,
+            "-m",
+            "rocketgram",
+            "render",
+            str(results_file),
+            "-o",
+            str(tmp_path / "x.pdf"),
+            "--motor",
+            "K550W",
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
     )
     assert done.returncode == 1 and "K550W" in done.stderr
     assert not (tmp_path / "x.pdf").exists()
@@ -253,8 +304,14 @@ def test_pages_drawn_by_worker_processes_equal_pages_drawn_here(
     pypdf = pytest.importorskip("pypdf")
     records = [results[1], results[0], results[1], results[0]]  # any order, repeats too
     serial = render_pdf(records, tmp_path / "s.pdf", png_dir=tmp_path / "s", progress=False)
-    parallel = render_pdf(records, tmp_path / "p.pdf", png_dir=tmp_path / "p", progress=False,
-                          source=results_file, workers=2)
+    parallel = render_pdf(
+        records,
+        tmp_path / "p.pdf",
+        png_dir=tmp_path / "p",
+        progress=False,
+        source=results_file,
+        workers=2,
+    )
     assert parallel.pages == serial.pages == 1 + 4
     assert len(pypdf.PdfReader(tmp_path / "p.pdf").pages) == 5 == pdf_pages(tmp_path / "p.pdf")
     # The same pages, in the same order: the PNGs of both are byte for byte the same.

@@ -319,19 +319,18 @@ impl DensityTable {
             .map(|i| {
                 let lo = TABLE_MIN_M + i as f64 * CELL_M;
                 let hi = lo + CELL_M;
-                match boundaries.iter().find(|&&b| b > lo && b < hi) {
-                    Some(&b) => Cell {
+                if let Some(&b) = boundaries.iter().find(|&&b| b > lo && b < hi) {
+                    Cell {
                         split: b,
                         below: piece(lo, b),
                         above: piece(b, hi),
-                    },
-                    None => {
-                        let p = piece(lo, hi);
-                        Cell {
-                            split: hi,
-                            below: p,
-                            above: p,
-                        }
+                    }
+                } else {
+                    let p = piece(lo, hi);
+                    Cell {
+                        split: hi,
+                        below: p,
+                        above: p,
                     }
                 }
             })

@@ -516,15 +516,12 @@ pub fn trace_level(
         let mut support: Vec<Point> = Vec::with_capacity(n_support);
         for (k, (p, normal)) in resample(&line, n_support).into_iter().enumerate() {
             let at_end = !closed && (k == 0 || k == n_support - 1);
-            let refined = match boundary_direction(p).filter(|_| at_end) {
-                Some(dir) => {
-                    let slope = marching.slope_along(p, dir);
-                    refine_along(f, target, tol, p, dir, (cell / 16.0, 0.5 * cell), slope)
-                }
-                None => {
-                    let slope = marching.slope_along(p, normal);
-                    refine_along(f, target, tol, p, normal, (cell / 16.0, 0.5 * cell), slope)
-                }
+            let refined = if let Some(dir) = boundary_direction(p).filter(|_| at_end) {
+                let slope = marching.slope_along(p, dir);
+                refine_along(f, target, tol, p, dir, (cell / 16.0, 0.5 * cell), slope)
+            } else {
+                let slope = marching.slope_along(p, normal);
+                refine_along(f, target, tol, p, normal, (cell / 16.0, 0.5 * cell), slope)
             };
             if let Some(q) = refined {
                 // Drop points that refined onto (almost) the same spot as their predecessor.

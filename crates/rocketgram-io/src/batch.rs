@@ -70,6 +70,7 @@ pub struct BatchReport {
 
 impl BatchReport {
     /// Motors whose nomogram failed.
+    #[must_use]
     pub fn failed(&self) -> usize {
         self.results.iter().filter(|r| r.is_err()).count()
     }

@@ -234,6 +234,7 @@ impl std::fmt::Display for FetchFailure {
 
 impl FetchReport {
     /// Whether every data file of every manufacturer asked for was obtained.
+    #[must_use]
     pub fn is_complete(&self) -> bool {
         self.failed == 0 && self.failures.is_empty()
     }
@@ -245,6 +246,7 @@ impl FetchReport {
 /// This reproduces the folder names of ThrustCurve.org's own tree (`Public Missiles, Ltd.` →
 /// `Public Missiles Ltd`, `R.A.T.T. Works` → `RATT Works`) and its file names (`1/8A0.3` →
 /// `18A03`), and can never yield a path separator or `..`.
+#[must_use]
 pub fn sanitize_name(name: &str) -> String {
     let kept: String = name
         .chars()
@@ -257,6 +259,7 @@ pub fn sanitize_name(name: &str) -> String {
 }
 
 /// File extension of an API data format (`RASP` → `eng`, `RockSim` → `rse`).
+#[must_use]
 pub fn format_extension(format: &str) -> Option<&'static str> {
     match format {
         "RASP" => Some("eng"),

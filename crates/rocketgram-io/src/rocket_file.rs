@@ -149,7 +149,7 @@ impl Reader<'_> {
 
     /// Unknown keys of a table are errors, with a suggestion.
     fn check_keys(&self, table: &DeTable<'_>, known: &[&str], section: &str) -> Result<()> {
-        for (key, _) in table.iter() {
+        for (key, _) in table {
             let name = key.get_ref().as_ref();
             if known.contains(&name) {
                 continue;

@@ -235,9 +235,10 @@ pub(super) fn build_motor(
         (None, None) => (folder.clone(), sel.manufacturer.clone()),
     };
     let designation = meta.map_or_else(|| sel.name.clone(), |m| m.designation.clone());
-    let common_name = meta
-        .map(|m| m.common_name.clone())
-        .unwrap_or_else(|| file_common_name.unwrap_or_else(|| derive_common_name(&designation)));
+    let common_name = meta.map_or_else(
+        || file_common_name.unwrap_or_else(|| derive_common_name(&designation)),
+        |m| m.common_name.clone(),
+    );
     let impulse_class = class_prefix(&common_name)
         .or_else(|| class_prefix(&designation))
         .or_else(|| meta.and_then(|m| m.impulse_class.parse().ok()))

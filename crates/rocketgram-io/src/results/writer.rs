@@ -202,13 +202,12 @@ impl NomogramWriter {
     /// # Errors
     /// [`Error::ResultsWrite`] if the failure cannot be written.
     pub fn write_failure(&mut self, failure: &FailureRecord) -> Result<()> {
-        let channel_id = match self.failure_channel {
-            Some(id) => id,
-            None => {
-                let id = add_channel(&mut self.writer, &self.path, RecordKind::Failure)?;
-                self.failure_channel = Some(id);
-                id
-            }
+        let channel_id = if let Some(id) = self.failure_channel {
+            id
+        } else {
+            let id = add_channel(&mut self.writer, &self.path, RecordKind::Failure)?;
+            self.failure_channel = Some(id);
+            id
         };
         let data = serde_json::to_vec(failure).map_err(|source| Error::Encode {
             what: "failure record",
