@@ -5,8 +5,8 @@
 //! their own flight models, which the test `flight::apex_bench_rockets_match_the_reference`
 //! checks against the adaptive reference.
 //!
-//! Run: `cargo bench -p rocketgram-benches --bench apex`; issue-6 targets (one core): `curve`
-//! under 3 µs, `atmosphere` under 6 µs.
+//! Run: `cargo bench -p rocketgram-benches --bench apex`; the targets and their history are in
+//! `benches/README.md`.
 
 use std::hint::black_box;
 

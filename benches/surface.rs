@@ -4,9 +4,8 @@
 //! `nomogram::surface_bench_grids_are_single_apex_calls_and_match_the_reference` checks.
 //! Throughput is one element per grid point, so criterion prints apex evaluations per second.
 //!
-//! Run: `cargo bench -p rocketgram-benches --bench surface`; issue-6 targets (64 x 64, 2
-//! threads): `curve` at least 800,000 and `atmosphere` at least 500,000 apex evaluations per
-//! second. Quick mode (`ROCKETGRAM_BENCH_QUICK=1`): 64 x 64 only.
+//! Run: `cargo bench -p rocketgram-benches --bench surface` (the targets and their history are
+//! in `benches/README.md`). Quick mode (`ROCKETGRAM_BENCH_QUICK=1`): 64 x 64 only.
 
 use criterion::{BenchmarkId, Throughput};
 use rocketgram_benches as rb;
