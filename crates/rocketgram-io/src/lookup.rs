@@ -18,6 +18,20 @@ const MAX_LISTED: usize = 12;
 /// How many closest names a not-found message offers.
 const CLOSEST: usize = 5;
 
+/// The longest part of a name that is compared by edit distance for the closest names, and
+/// shown in a message, in characters (the catalogue's longest designation has under 30): a
+/// 100,000-character name costs what a 64-character one does, and its message stays one line.
+/// Test `a_huge_name_is_cut_in_the_search_and_the_message`.
+pub const MAX_COMPARED_CHARS: usize = 64;
+
+/// `name`, cut after [`MAX_COMPARED_CHARS`] characters with an ellipsis.
+fn shown(name: &str) -> String {
+    match name.char_indices().nth(MAX_COMPARED_CHARS) {
+        Some((end, _)) => format!("{}…", &name[..end]),
+        None => name.to_owned(),
+    }
+}
+
 /// The names a motor is known by.
 pub trait MotorNames {
     /// Designation, e.g. `J350W`.
@@ -397,7 +411,7 @@ impl<'a, M: MotorNames> Among<'a, M> {
     }
 
     fn not_found(&self, query: &str, manufacturer: Option<&str>, pool: &[usize]) -> LookupError {
-        let q = norm_name(query);
+        let q: String = norm_name(query).chars().take(MAX_COMPARED_CHARS).collect();
         // Fewest edits to the designation or common name, then the closest length.
         let mut scored: Vec<((usize, usize), &M)> = pool
             .iter()
@@ -413,7 +427,7 @@ impl<'a, M: MotorNames> Among<'a, M> {
                 .then_with(|| a.1.designation().cmp(b.1.designation()))
         });
         LookupError::NotFound {
-            query: query.to_owned(),
+            query: shown(query),
             manufacturer: manufacturer.map(str::to_owned),
             within: self.within.to_owned(),
             closest: scored
@@ -509,6 +523,29 @@ mod tests {
             norm_manufacturer("R.A.T.T. Works"),
             norm_manufacturer("RATT Works")
         );
+    }
+
+    #[test]
+    fn a_huge_name_is_cut_in_the_search_and_the_message() {
+        let motors = [
+            motor("J350W", "J350", "AeroTech"),
+            motor("C6", "C6", "Estes"),
+        ];
+        let among = Among::new(&motors, Path::new("here"));
+        let huge = format!("J350X{}", "Q".repeat(100_000));
+        let err = among.find(&huge, None).unwrap_err();
+        let LookupError::NotFound { query, closest, .. } = &err else {
+            panic!("{err}")
+        };
+        // The first 64 characters, then an ellipsis; the closest names are still offered.
+        assert_eq!(query.chars().count(), MAX_COMPARED_CHARS + 1);
+        assert!(
+            query.starts_with("J350XQQ") && query.ends_with('…'),
+            "{query}"
+        );
+        assert_eq!(closest.len(), 2);
+        assert!(err.to_string().len() < 300, "{err}");
+        assert_eq!(shown("J350W"), "J350W");
     }
 
     #[test]
