@@ -137,15 +137,24 @@ impl PyFlightResult {
     }
 }
 
-/// The drag from the keyword arguments.
-fn drag_of(
-    diameter: Option<f64>,
-    cd: Option<f64>,
-    k: Option<f64>,
-) -> Result<Drag, PyRocketgramError> {
+/// How the drag was given: `k`, or `diameter` with `cd` (of one rocket, or arrays of many).
+pub(crate) enum DragGiven<T> {
+    /// The drag parameter `K`.
+    K(T),
+    /// Body diameter and drag coefficient.
+    Body(T, T),
+}
+
+/// Which of the keyword arguments give the drag: `k` alone, or `diameter` with `cd`; any other
+/// combination is an error naming the argument to fix (for `flight` and `flights`).
+pub(crate) fn drag_given<T>(
+    diameter: Option<T>,
+    cd: Option<T>,
+    k: Option<T>,
+) -> Result<DragGiven<T>, PyRocketgramError> {
     match (k, diameter, cd) {
-        (Some(k), None, None) => Ok(Drag::K(k)),
-        (None, Some(diameter_m), Some(cd)) => Ok(Drag::Body { diameter_m, cd }),
+        (Some(k), None, None) => Ok(DragGiven::K(k)),
+        (None, Some(diameter), Some(cd)) => Ok(DragGiven::Body(diameter, cd)),
         (Some(_), _, _) => Err(invalid(
             "k",
             "give the drag either as k, or as diameter with cd, not both",
@@ -160,6 +169,18 @@ fn drag_of(
             "give the drag as k (kg/m), or as diameter (m) with cd",
         )),
     }
+}
+
+/// The drag from the keyword arguments.
+fn drag_of(
+    diameter: Option<f64>,
+    cd: Option<f64>,
+    k: Option<f64>,
+) -> Result<Drag, PyRocketgramError> {
+    Ok(match drag_given(diameter, cd, k)? {
+        DragGiven::K(k) => Drag::K(k),
+        DragGiven::Body(diameter_m, cd) => Drag::Body { diameter_m, cd },
+    })
 }
 
 /// Apogee and time to apogee of one rocket on one motor.

@@ -9,6 +9,7 @@ use rocketgram_core::{Apex, Drag, FlightModel, FlightStatus, Named};
 use crate::arrays::vector;
 use crate::config::Settings;
 use crate::error::{PyRocketgramError, invalid};
+use crate::flight::{DragGiven, drag_given};
 use crate::motor::PyMotor;
 
 /// The most rockets one call flies (a limit on what a caller can make huge: at a few µs per
@@ -49,9 +50,9 @@ fn ks_of(
     diameter: Option<&PyReadonlyArray1<'_, f64>>,
     cd: Option<&PyReadonlyArray1<'_, f64>>,
 ) -> PyResult<Vec<f64>> {
-    match (k, diameter, cd) {
-        (Some(k), None, None) => per_rocket("k", k, n),
-        (None, Some(d), Some(c)) => {
+    match drag_given(diameter, cd, k)? {
+        DragGiven::K(k) => per_rocket("k", k, n),
+        DragGiven::Body(d, c) => {
             let (d, c) = (per_rocket("diameter", d, n)?, per_rocket("cd", c, n)?);
             d.iter()
                 .zip(&c)
@@ -61,20 +62,6 @@ fn ks_of(
                         .map_err(|e| PyRocketgramError::from(e).into())
                 })
                 .collect()
-        }
-        (Some(_), _, _) => Err(invalid(
-            "k",
-            "give the drag either as k, or as diameter with cd, not both",
-        )
-        .into()),
-        (None, Some(_), None) => {
-            Err(invalid("cd", "diameter needs cd (the drag coefficient)").into())
-        }
-        (None, None, Some(_)) => {
-            Err(invalid("diameter", "cd needs diameter (the body diameter, m)").into())
-        }
-        (None, None, None) => {
-            Err(invalid("k", "give the drag as k (kg/m), or as diameter (m) with cd").into())
         }
     }
 }
