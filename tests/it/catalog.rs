@@ -731,4 +731,26 @@ fn non_regular_files_and_links_are_skipped_and_large_files_capped() {
         );
     }
     assert_eq!(read_motor_file(&test.join("again.eng")).unwrap().name, "C7");
+
+    // `catalog check` counts what it lists: one rejected motor file (big.eng), fifteen entries
+    // skipped, every one of them named, and exit status 1.
+    assert_eq!((stats.rejected_motor_files, stats.skipped_entries), (1, 15));
+    let mut out = Vec::new();
+    let cli = Cli::parse_from([
+        "rocketgram",
+        "--catalog",
+        root.to_str().unwrap(),
+        "catalog",
+        "check",
+    ]);
+    assert_eq!(run(cli, &mut out).unwrap(), ExitCode::FAILURE);
+    let text = String::from_utf8(out).unwrap();
+    assert!(text.contains("rejected            1\n"), "{text}");
+    assert!(text.contains("skipped             15 (links"), "{text}");
+    for (name, _) in &expected {
+        assert!(
+            text.contains(&*root.join(name).to_string_lossy()),
+            "{name}: {text}"
+        );
+    }
 }

@@ -4,6 +4,7 @@
 
 use std::path::Path;
 use std::sync::OnceLock;
+use std::sync::atomic::AtomicBool;
 
 use rocketgram_core::nomogram::{NomogramOptions, nomogram};
 use rocketgram_core::{FlightConfig, FlightModel, LaunchSite};
@@ -716,15 +717,21 @@ fn a_batch_stopped_by_its_callback_writes_no_file_and_says_how_far_it_got() {
         threads: Some(2),
     };
     let mut seen = Vec::new();
-    let err = write_nomograms(&motors(), &setup, &out, &mut |i, result| {
-        assert!(result.is_ok(), "{result:?}");
-        seen.push(i);
-        if i == 1 {
-            std::ops::ControlFlow::Break(())
-        } else {
-            std::ops::ControlFlow::Continue(())
-        }
-    })
+    let err = write_nomograms(
+        &motors(),
+        &setup,
+        &out,
+        &AtomicBool::new(false),
+        &mut |i, result| {
+            assert!(result.is_ok(), "{result:?}");
+            seen.push(i);
+            if i == 1 {
+                std::ops::ControlFlow::Break(())
+            } else {
+                std::ops::ControlFlow::Continue(())
+            }
+        },
+    )
     .unwrap_err();
     assert_eq!(
         seen,
@@ -743,6 +750,57 @@ fn a_batch_stopped_by_its_callback_writes_no_file_and_says_how_far_it_got() {
         "{err}"
     );
     assert!(err.to_string().contains("stopped.mcap"), "{err}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+/// Issue 14: a stop flag set while a motor is under way ends that motor between grid rows,
+/// not at its end. One motor on a 1024 × 1024 grid on one thread is a million flights (4 s or
+/// more); the flag is set after 200 ms, and the run must end cancelled, with nothing written,
+/// within 2 s of it (a grid row is about a thousand flights).
+#[test]
+fn a_stop_flag_ends_the_motor_under_way() {
+    use rocketgram_io::batch::{BatchSetup, write_nomograms};
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("stopped.mcap");
+    let setup = BatchSetup {
+        site: LaunchSite::default(),
+        config: FlightConfig::default(),
+        options: NomogramOptions {
+            mass_points: 1024,
+            k_points: 1024,
+            ..NomogramOptions::default()
+        },
+        threads: Some(1),
+    };
+    let stop = AtomicBool::new(false);
+    let motor = catalog().find_in("M1297W", Some("AeroTech")).unwrap();
+    let (err, after_stop) = std::thread::scope(|scope| {
+        let setter = scope.spawn(|| {
+            std::thread::sleep(std::time::Duration::from_millis(200));
+            stop.store(true, std::sync::atomic::Ordering::Relaxed);
+            std::time::Instant::now()
+        });
+        let err = write_nomograms(&[motor], &setup, &out, &stop, &mut |_, r| {
+            panic!("no motor is finished: {r:?}")
+        })
+        .unwrap_err();
+        (err, setter.join().unwrap().elapsed())
+    });
+    assert!(
+        after_stop < std::time::Duration::from_secs(2),
+        "the motor under way ran on for {after_stop:?} after the stop"
+    );
+    assert!(
+        matches!(
+            err,
+            rocketgram_io::Error::Cancelled {
+                done: 0,
+                total: 1,
+                ..
+            }
+        ),
+        "{err}"
+    );
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
 }
 
@@ -1259,10 +1317,16 @@ fn a_run_that_cannot_write_a_nomogram_keeps_the_old_file() {
         mass_points: 1,
         ..NomogramOptions::default()
     });
-    let err = write_nomograms(&c6, &grid_of_one, &out, &mut |_, _| {
-        calls += 1;
-        std::ops::ControlFlow::Continue(())
-    })
+    let err = write_nomograms(
+        &c6,
+        &grid_of_one,
+        &out,
+        &AtomicBool::new(false),
+        &mut |_, _| {
+            calls += 1;
+            std::ops::ControlFlow::Continue(())
+        },
+    )
     .unwrap_err();
     assert!(
         matches!(
@@ -1284,10 +1348,16 @@ fn a_run_that_cannot_write_a_nomogram_keeps_the_old_file() {
         ..NomogramOptions::default()
     });
     let mut failed = 0;
-    let err = write_nomograms(&c6, &too_light, &out, &mut |_, r| {
-        failed += usize::from(r.is_err());
-        std::ops::ControlFlow::Continue(())
-    })
+    let err = write_nomograms(
+        &c6,
+        &too_light,
+        &out,
+        &AtomicBool::new(false),
+        &mut |_, r| {
+            failed += usize::from(r.is_err());
+            std::ops::ControlFlow::Continue(())
+        },
+    )
     .unwrap_err();
     assert_eq!(failed, 1);
     assert!(
@@ -1311,9 +1381,13 @@ fn a_run_that_cannot_write_a_nomogram_keeps_the_old_file() {
     assert_eq!(std::fs::read(&out).unwrap(), good);
 
     let fresh = dir.path().join("fresh.mcap");
-    let err = write_nomograms(&c6, &too_light, &fresh, &mut |_, _| {
-        std::ops::ControlFlow::Continue(())
-    })
+    let err = write_nomograms(
+        &c6,
+        &too_light,
+        &fresh,
+        &AtomicBool::new(false),
+        &mut |_, _| std::ops::ControlFlow::Continue(()),
+    )
     .unwrap_err();
     assert!(
         matches!(&err, Error::AllFailed { kept: false, .. }),

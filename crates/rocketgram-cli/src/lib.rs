@@ -143,11 +143,17 @@ where
             return Exit::from_code(i64::from(e.exit_code()));
         }
     };
+    if let Err(e) = rocketgram_io::batch::start_global_pool() {
+        eprintln!("error: {e}");
+        return Exit::Failure;
+    }
     let mut stdout = std::io::stdout().lock();
     let result = run_with(cli, &mut stdout, host);
     let flushed = stdout.flush();
     match result.and_then(|exit| flushed.map(|()| exit).map_err(Into::into)) {
         Ok(exit) => exit,
+        // The reader went away (`rocketgram catalog list | head`): it has what it wanted.
+        Err(e) if is_broken_pipe(&e) => Exit::Success,
         Err(e) if e.is::<HostError>() => Exit::Failure,
         Err(e) if e.is::<interrupt::Interrupted>() => {
             eprintln!("rocketgram: interrupted; nothing was written");
@@ -159,4 +165,14 @@ where
             Exit::Failure
         }
     }
+}
+
+/// Whether `error` is a write to a closed pipe: the command ends quietly and successfully, as
+/// `cat` and `grep` do under `| head` (test `a_closed_pipe_ends_the_command_quietly`).
+fn is_broken_pipe(error: &anyhow::Error) -> bool {
+    error.chain().any(|cause| {
+        cause
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }

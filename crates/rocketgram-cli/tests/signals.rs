@@ -8,20 +8,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// The real catalogue: `$ROCKETGRAM_CATALOG`, else `shared/catalog/thrustcurve.org` beside
-/// the repository (as the test kit finds it).
-fn catalog() -> PathBuf {
-    std::env::var_os("ROCKETGRAM_CATALOG").map_or_else(
-        || {
-            Path::new(env!("CARGO_MANIFEST_DIR"))
-                .ancestors()
-                .nth(3)
-                .unwrap()
-                .join("shared/catalog/thrustcurve.org")
-        },
-        PathBuf::from,
-    )
-}
+mod common;
+use common::catalog;
 
 fn rocketgram(args: &[&str]) -> Child {
     Command::new(env!("CARGO_BIN_EXE_rocketgram"))

@@ -23,7 +23,7 @@ use rocketgram_core::nomogram::NomogramOptions;
 use rocketgram_core::{FlightConfig, LaunchSite};
 
 use crate::catalog::CatalogMotor;
-use crate::compute::nomogram_record;
+use crate::compute::nomogram_record_until;
 use crate::error::{Error, Result};
 use crate::results::{EncodedRecord, FailureRecord, NomogramWriter, WrittenFile, WrittenMessage};
 
@@ -80,8 +80,11 @@ impl BatchReport {
 /// `out` (replaced atomically when the run finishes).
 ///
 /// `on_motor(i, result)` is called on the calling thread as soon as motor `i` is written or has
-/// failed, in order; returning [`ControlFlow::Break`] stops the run (e.g. Ctrl-C) with
-/// [`Error::Cancelled`] and leaves `out` untouched.
+/// failed, in order; returning [`ControlFlow::Break`] stops the run with [`Error::Cancelled`] and
+/// leaves `out` untouched. So does setting `stop` (a signal handler's flag, e.g. Ctrl-C) at any
+/// time: the motors under way stop between grid rows and level lines
+/// ([`rocketgram_core::nomogram::nomogram_until`]), not at their end (test
+/// `a_stop_flag_ends_the_motor_under_way`). The run sets `stop` itself when it ends early.
 ///
 /// The site and the nomogram options are checked before anything is computed or written, and
 /// a run in which every motor fails writes nothing: `out` is left as it was, so a good results
@@ -89,13 +92,15 @@ impl BatchReport {
 /// `a_run_that_cannot_write_a_nomogram_keeps_the_old_file`).
 ///
 /// # Errors
-/// Invalid options ([`Error::Core`]), worker threads that cannot start, a results file that
-/// cannot be written, a cancelled run, [`Error::AllFailed`] when no motor gave a nomogram.
+/// Invalid options ([`Error::Core`]), worker threads that cannot start ([`Error::Threads`],
+/// [`Error::ThreadSpawn`]), a results file that cannot be written, a cancelled run,
+/// [`Error::AllFailed`] when no motor gave a nomogram.
 /// A motor whose nomogram fails (or panics) is reported through its result and the run goes on.
 pub fn write_nomograms(
     motors: &[&CatalogMotor],
     setup: &BatchSetup,
     out: &Path,
+    stop: &AtomicBool,
     on_motor: &mut dyn FnMut(usize, &MotorResult) -> ControlFlow<()>,
 ) -> Result<BatchReport> {
     setup.site.validate()?;
@@ -114,21 +119,22 @@ pub fn write_nomograms(
     let dispatch = Dispatch {
         state: Mutex::new((0, 0)),
         written_cv: Condvar::new(),
-        stop: AtomicBool::new(false),
+        stop,
     };
     let mut results: Vec<MotorResult> = Vec::with_capacity(total);
     let mut cancelled = false;
     let (tx, rx) = mpsc::channel::<(usize, Result<EncodedRecord>)>();
 
     std::thread::scope(|scope| -> Result<()> {
-        for _ in 0..threads {
+        for n in 0..threads {
             let tx = tx.clone();
             let (dispatch, pool) = (&dispatch, &pool);
-            scope.spawn(move || {
+            let feeder = move || {
                 while let Some(i) = dispatch.take(total, window) {
                     let result = pool.install(|| {
                         std::panic::catch_unwind(AssertUnwindSafe(|| {
-                            nomogram_record(motors[i], &setup.site, &setup.config, &setup.options)
+                            let (site, config) = (&setup.site, &setup.config);
+                            nomogram_record_until(motors[i], site, config, &setup.options, stop)
                                 .and_then(|record| record.encode())
                         }))
                     });
@@ -141,13 +147,28 @@ pub fn write_nomograms(
                         return;
                     }
                 }
-            });
+            };
+            let spawned = std::thread::Builder::new()
+                .name(format!("rocketgram-feeder-{n}"))
+                .spawn_scoped(scope, feeder);
+            if let Err(source) = spawned {
+                // The feeders already started see the stop and end; the scope waits for them.
+                dispatch.stop();
+                return Err(Error::ThreadSpawn(source));
+            }
         }
         drop(tx);
 
         // Write in the given order; `pending` holds at most `window` finished motors.
         let mut pending = BTreeMap::new();
         for (i, outcome) in &rx {
+            if dispatch.stopped() {
+                // Stopped from outside: the motors under way end as cancelled, not as failures;
+                // `stop()` wakes the feeders that wait for room in the window.
+                cancelled = true;
+                dispatch.stop();
+                return Ok(());
+            }
             pending.insert(i, outcome);
             while let Some(outcome) = pending.remove(&results.len()) {
                 let result = match outcome {
@@ -183,6 +204,7 @@ pub fn write_nomograms(
                 }
             }
         }
+        cancelled = dispatch.stopped() && results.len() < total;
         dispatch.stop();
         Ok(())
     })?;
@@ -217,6 +239,24 @@ pub fn write_nomograms(
     })
 }
 
+/// Starts rayon's global thread pool (one thread per core), which the catalogue load, the
+/// surfaces and the vectorised flights use, unless it runs already. The CLI and the Python
+/// module call it first, so a system that cannot start threads gets this error instead of
+/// rayon's panic at the first parallel loop (test `thread_limit.rs` in the CLI crate, which
+/// runs the binary under every small `RLIMIT_NPROC`).
+///
+/// # Errors
+/// [`Error::Threads`] when the pool cannot start.
+pub fn start_global_pool() -> Result<()> {
+    match rayon::ThreadPoolBuilder::new().build_global() {
+        // rayon says "already initialized" only by the kind in its Debug text.
+        Err(e) if !format!("{e:?}").contains("GlobalPoolAlreadyInitialized") => {
+            Err(Error::Threads(e))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// How many places ahead of the last written motor a feeder may start one.
 fn window(threads: usize) -> usize {
     4 * threads + 4
@@ -231,14 +271,14 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
         .unwrap_or_else(|| "unknown panic".to_owned())
 }
 
-/// Shared progress of the feeders: next motor to start, motors written.
-struct Dispatch {
+/// Shared progress of the feeders: next motor to start, motors written; and the stop flag.
+struct Dispatch<'a> {
     state: Mutex<(usize, usize)>,
     written_cv: Condvar,
-    stop: AtomicBool,
+    stop: &'a AtomicBool,
 }
 
-impl Dispatch {
+impl Dispatch<'_> {
     /// The next motor to start, waiting while it would be too far ahead; `None` when done.
     fn take(&self, total: usize, window: usize) -> Option<usize> {
         let mut s = self.state.lock().ok()?;
@@ -264,5 +304,9 @@ impl Dispatch {
     fn stop(&self) {
         self.stop.store(true, Ordering::Relaxed);
         self.written_cv.notify_all();
+    }
+
+    fn stopped(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
     }
 }

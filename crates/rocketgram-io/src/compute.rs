@@ -1,7 +1,9 @@
 //! A catalogue motor's nomogram as a results-file record: runs the core's nomogram and
 //! records where the motor's data come from (down to the data file's SHA-256).
 
-use rocketgram_core::nomogram::{LevelLine, NomogramOptions, flying_range, nomogram};
+use std::sync::atomic::AtomicBool;
+
+use rocketgram_core::nomogram::{LevelLine, NomogramOptions, flying_range, nomogram_until};
 use rocketgram_core::{FlightConfig, FlightModel, LaunchSite};
 use sha2::{Digest, Sha256};
 
@@ -27,6 +29,21 @@ pub fn nomogram_record(
     config: &FlightConfig,
     options: &NomogramOptions,
 ) -> Result<NomogramRecord> {
+    nomogram_record_until(motor, site, config, options, &rocketgram_core::stop::NEVER)
+}
+
+/// [`nomogram_record`], stopping with the core's `Cancelled` once `stop` is set (between grid
+/// rows and level lines: [`nomogram_until`]).
+///
+/// # Errors
+/// [`nomogram_record`]'s errors; `Error::Core(Cancelled)`.
+pub fn nomogram_record_until(
+    motor: &CatalogMotor,
+    site: &LaunchSite,
+    config: &FlightConfig,
+    options: &NomogramOptions,
+    stop: &AtomicBool,
+) -> Result<NomogramRecord> {
     let curve = motor.selected();
     let bytes = std::fs::read(&curve.path).map_err(|source| Error::Io {
         path: curve.path.clone(),
@@ -34,7 +51,7 @@ pub fn nomogram_record(
     })?;
     let core_motor = motor.to_motor();
     let model = FlightModel::new(&core_motor, site, config)?;
-    let nomogram = nomogram(&core_motor, &model, options)?;
+    let nomogram = nomogram_until(&core_motor, &model, options, stop)?;
     let s = &nomogram.surfaces;
     let range = |values: &[f64]| flying_range(values, &s.flags).map(|(lo, hi)| [lo, hi]);
     let mut record = NomogramRecord {

@@ -323,6 +323,9 @@ pub enum Error {
     /// The worker threads of a batch run could not be started.
     #[error("cannot start the worker threads: {0}")]
     Threads(#[source] rayon::ThreadPoolBuildError),
+    /// A feeder thread of a batch run could not be started (the system's thread limit).
+    #[error("cannot start a worker thread of the batch: {0}")]
+    ThreadSpawn(#[source] std::io::Error),
     /// The computation of one motor panicked (a bug); the batch records it and goes on.
     #[error("internal error: {message}")]
     Panicked {

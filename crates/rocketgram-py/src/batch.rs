@@ -153,7 +153,7 @@ pub fn write_nomograms(
     // The first Python exception from the callback (or Ctrl-C), raised once the run has stopped.
     let mut raised: Option<PyErr> = None;
     let result = crate::interrupt::detach_stoppable(py, |stop| {
-        run_batch(&chosen, &setup, &path, &mut |i, result| {
+        run_batch(&chosen, &setup, &path, stop, &mut |i, result| {
             if stop.load(std::sync::atomic::Ordering::Relaxed) {
                 return ControlFlow::Break(());
             }

@@ -406,6 +406,7 @@ impl PyRocketgramError {
                 // Not the caller's input: the machine (threads) or a stop the binding turns back
                 // into the Python exception that caused it.
                 IoE::Threads(_)
+                | IoE::ThreadSpawn(_)
                 | IoE::Cancelled { .. }
                 | IoE::Panicked { .. }
                 | IoE::Encode { .. } => (Class::Base, Args::Message(message)),

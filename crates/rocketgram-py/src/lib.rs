@@ -53,6 +53,8 @@ mod _core {
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        // A system that cannot start threads: an OSError at import, not a panic later.
+        rocketgram_io::batch::start_global_pool().map_err(super::error::PyRocketgramError::from)?;
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
         m.add("MAX_FLIGHTS", super::flights::MAX_FLIGHTS)?;
         m.add("FLAG_LOW_THRUST_TO_WEIGHT", FLAG_LOW_THRUST_TO_WEIGHT)?;

@@ -30,8 +30,8 @@ pub enum CatalogCommand {
     List(ListArgs),
     /// Everything about one motor: metadata, delays, every data file and which one is used
     Show(ShowArgs),
-    /// Load the whole catalogue and report counts, warnings and rejected files (exit status 1 if
-    /// any file was rejected)
+    /// Load the whole catalogue and report counts, warnings and the entries not used (exit
+    /// status 1 if any file was rejected or skipped)
     Check,
     /// Download motor files from ThrustCurve.org
     Fetch(fetch::FetchArgs),
@@ -356,6 +356,13 @@ fn check(cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<Exit> {
         s.loaded
     )?;
     writeln!(out, "  rejected            {}", s.rejected_motor_files)?;
+    if s.skipped_entries > 0 {
+        writeln!(
+            out,
+            "  skipped             {} (links, not regular files, unreadable folders: not read)",
+            s.skipped_entries
+        )?;
+    }
     if s.rejected_metadata_files > 0 {
         writeln!(
             out,
@@ -384,7 +391,7 @@ fn check(cat: &Catalog, out: &mut dyn Write) -> anyhow::Result<Exit> {
         writeln!(out, "    {:<26} {n}", kind_name(*kind))?;
     }
     if !cat.rejected().is_empty() {
-        writeln!(out, "rejected files:")?;
+        writeln!(out, "not used (rejected or skipped):")?;
         for r in cat.rejected() {
             writeln!(out, "  {}", r.error)?;
         }

@@ -9,7 +9,6 @@ use std::io::{IsTerminal, Write};
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::Ordering;
-use std::time::Duration;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -21,7 +20,7 @@ use serde::Serialize;
 
 use super::catalog::{self, parse_class};
 use super::draw::{PageArgs, RenderArgs, draw};
-use super::setup::{SetupArgs, grid_points, threads};
+use super::setup::{SetupArgs, grid_points, threads, threads_help};
 use crate::host::{Exit, Host, NEEDS_PYTHON};
 use crate::interrupt::run_stoppable;
 use crate::units;
@@ -45,8 +44,7 @@ pub struct NomogramsArgs {
     /// Grid points along each axis (mass and K)
     #[arg(long, value_name = "N", default_value = "64", value_parser = grid_points)]
     pub grid: usize,
-    /// Worker threads, 1 to 256 (default: all cores)
-    #[arg(long, value_name = "N", value_parser = threads)]
+    #[arg(long, value_name = "N", value_parser = threads, help = threads_help())]
     pub threads: Option<usize>,
     /// Results file (MCAP); or a PDF, drawn from the results file (kept as --results) by the
     /// Python package
@@ -151,7 +149,8 @@ fn progress(total: usize, enabled: bool) -> ProgressBar {
     )
     .unwrap_or_else(|_| ProgressStyle::default_bar());
     bar.set_style(style);
-    bar.enable_steady_tick(Duration::from_millis(250));
+    // No steady tick: it would start a thread (one that panics where no thread can start);
+    // the bar redraws as each motor is written.
     bar
 }
 
@@ -265,6 +264,7 @@ fn compute(
             &motors,
             &setup,
             results,
+            stop,
             &mut |i, result| {
                 if let Err(e) = result {
                     let m = motors[i];

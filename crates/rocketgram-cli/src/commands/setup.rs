@@ -88,6 +88,16 @@ pub fn grid_points(text: &str) -> Result<usize, String> {
     }
 }
 
+/// The help of `--threads`, with the core's [`THREADS`] range.
+#[must_use]
+pub fn threads_help() -> String {
+    format!(
+        "Worker threads, {} to {} (default: all cores)",
+        THREADS.start(),
+        THREADS.end()
+    )
+}
+
 /// Worker threads, within the core's [`THREADS`].
 ///
 /// # Errors

@@ -54,6 +54,9 @@ pub struct LoadStats {
     pub loaded: usize,
     /// Motor files rejected.
     pub rejected_motor_files: usize,
+    /// Entries of the walk not read at all: links, motor-named entries that are not regular
+    /// files, unreadable subfolders (each is in [`Catalog::rejected`] with its reason).
+    pub skipped_entries: usize,
     /// Metadata JSON files present but unusable (the load went on without them).
     pub rejected_metadata_files: usize,
     /// Motors formed.
@@ -74,6 +77,7 @@ pub struct Catalog {
     motors: Vec<CatalogMotor>,
     rejected: Vec<Rejected>,
     motor_files: usize,
+    skipped_entries: usize,
     rejected_metadata_files: usize,
     index: Index,
 }
@@ -124,6 +128,7 @@ impl Catalog {
     {
         let mut rejected = Vec::new();
         let paths = collect_motor_files(dir, &mut rejected)?;
+        let skipped_entries = rejected.len();
         if paths.is_empty() {
             return Err(Error::NoCatalog {
                 dir: dir.to_owned(),
@@ -197,6 +202,7 @@ impl Catalog {
             motors,
             rejected,
             motor_files,
+            skipped_entries,
             rejected_metadata_files,
             index,
         })
@@ -243,8 +249,8 @@ impl Catalog {
         LoadStats {
             motor_files: self.motor_files,
             loaded,
-            // Unreadable subfolders are in `rejected()` too but are no motor files.
             rejected_motor_files: self.motor_files - loaded,
+            skipped_entries: self.skipped_entries,
             rejected_metadata_files: self.rejected_metadata_files,
             motors: self.motors.len(),
             motors_with_metadata: self.motors.iter().filter(|m| m.metadata.is_some()).count(),
