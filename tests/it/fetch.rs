@@ -994,3 +994,24 @@ fn a_fetch_stopped_after_a_batch_keeps_its_metadata() {
     assert_eq!(resumed.downloaded, simfiles.len() - present.len());
     assert_tree_matches(dest.path(), &motors, &simfiles);
 }
+
+/// HTTPS runs on rustls with the ring provider (ureq's default provider is not built): a
+/// TLS request to the plain-HTTP test server gets to the handshake, which fails as it must, as
+/// an `Http` error naming the URL; without a provider it would panic before sending a byte.
+#[test]
+fn https_requests_reach_the_tls_handshake() {
+    let server = Server::start(Faults::default());
+    let https = server.url.replacen("http://", "https://", 1);
+    let dest = tempfile::tempdir().unwrap();
+    let mut o = options(&https, "Estes", dest.path());
+    o.retries = 0;
+    let (result, _) = fetch(&o);
+    let err = result.unwrap_err();
+    assert!(matches!(err, rocketgram_io::Error::Http { .. }), "{err:?}");
+    let text = err.to_string();
+    assert!(text.contains("https://127.0.0.1"), "{text}");
+    assert!(
+        server.count(|c| &c.total) == 0,
+        "no HTTP request was understood"
+    );
+}
