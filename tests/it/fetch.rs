@@ -995,9 +995,9 @@ fn a_fetch_stopped_after_a_batch_keeps_its_metadata() {
     assert_tree_matches(dest.path(), &motors, &simfiles);
 }
 
-/// HTTPS runs on rustls with the ring provider (ureq's default provider is not built): a
-/// TLS request to the plain-HTTP test server gets to the handshake, which fails as it must, as
-/// an `Http` error naming the URL; without a provider it would panic before sending a byte.
+/// HTTPS works as built (rustls with ureq's default provider): a TLS request to the plain-HTTP
+/// test server gets to the handshake, which fails as it must, as an `Http` error naming the URL
+/// (a missing crypto provider would panic before sending a byte).
 #[test]
 fn https_requests_reach_the_tls_handshake() {
     let server = Server::start(Faults::default());

@@ -850,14 +850,7 @@ impl Client {
             let name = host.rsplit_once(':').map_or(host.as_str(), |(h, _)| h);
             name == "localhost" || name.starts_with("127.") || name == "[::1]"
         };
-        let tls = ureq::tls::TlsConfig::builder()
-            .provider(ureq::tls::TlsProvider::Rustls)
-            .unversioned_rustls_crypto_provider(std::sync::Arc::new(
-                rustls::crypto::ring::default_provider(),
-            ))
-            .build();
         let mut config = ureq::Agent::config_builder()
-            .tls_config(tls)
             .timeout_global(Some(options.timeout))
             .timeout_connect(Some(options.timeout.min(Duration::from_secs(15))))
             .http_status_as_error(false)
