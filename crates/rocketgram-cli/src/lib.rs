@@ -48,6 +48,9 @@ pub enum Command {
     Flight(commands::flight::FlightArgs),
     /// One rocket on every catalogue motor that fits it: apogee, delays, status, uncertainty
     Guide(Box<commands::guide::GuideArgs>),
+    /// Safety limits of one motor under a waiver ceiling: the lightest liftoff mass that stays
+    /// under it per Cd or K, a rocket's Cd margin, a delay's band
+    Limits(Box<commands::limits::LimitsArgs>),
     /// Nomograms of many motors, in parallel, into one results file (MCAP), or into a PDF
     Nomograms(commands::nomograms::NomogramsArgs),
     /// Draw the nomograms of a results file into a PDF and PNGs (in the Python package)
@@ -114,6 +117,7 @@ pub fn run_with(cli: Cli, out: &mut dyn Write, host: &mut dyn Host) -> anyhow::R
         Command::Flight(args) => commands::flight::run(&args, catalog, out),
         Command::Nomograms(args) => commands::nomograms::run(&args, catalog, out, host),
         Command::Guide(args) => commands::guide::run(&args, catalog, out, host),
+        Command::Limits(args) => commands::limits::run(&args, catalog, out),
         Command::Render(args) => {
             out.flush()?;
             commands::draw::draw(host, "render", &args, catalog)

@@ -239,8 +239,11 @@ impl Marching<'_> {
     }
 }
 
-/// Regula falsi (Anderson–Björck variant) on `[a, b]` with `g(a)`, `g(b)` of opposite signs.
-fn anderson_bjorck(
+/// Regula falsi (Anderson–Björck variant) on `[a, b]` with `g(a)`, `g(b)` of opposite signs
+/// (or one of them 0): a root `x` with `|g(x)| <= tol`, or `None` when `g` is undefined at a
+/// trial point or 100 steps do not get there. The one bracketing root finder of the core: the
+/// tracer's support points and the ceiling's masses and drag ([`crate::ceiling`]).
+pub(crate) fn anderson_bjorck(
     g: &dyn Fn(f64) -> Option<f64>,
     a: f64,
     b: f64,

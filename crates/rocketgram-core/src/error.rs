@@ -107,6 +107,39 @@ pub enum Error {
         /// The largest accepted value.
         limit: f64,
     },
+    /// The motor cannot fly the rocket: its thrust never exceeds the weight
+    /// ([`crate::FlightStatus::NoLiftoff`]), or the rocket stops climbing before burnout
+    /// ([`crate::FlightStatus::SinksBeforeBurnout`]).
+    #[error(
+        "the motor cannot fly a liftoff mass of {} kg: {}",
+        Num(*liftoff_mass_kg),
+        cannot_fly_reason(*sinks, *heaviest_liftoff_mass_kg)
+    )]
+    CannotLift {
+        /// The rocket's liftoff mass, kg.
+        liftoff_mass_kg: f64,
+        /// The heaviest liftoff mass the motor lifts off, kg.
+        heaviest_liftoff_mass_kg: f64,
+        /// Whether it lifts off but stops climbing before burnout (else it stays on the pad).
+        sinks: bool,
+    },
+    /// A bracketing root search of the engine's results (e.g. the mass or the `K` at which
+    /// the apogee equals a ceiling) did not converge in its bracket.
+    #[error(
+        "the search for the {parameter} where {target} did not converge between {} and {}",
+        Num(*low),
+        Num(*high)
+    )]
+    SearchFailed {
+        /// What was searched, e.g. `liftoff mass`.
+        parameter: &'static str,
+        /// The condition, e.g. `apogee = ceiling`.
+        target: &'static str,
+        /// The bracket's ends, SI.
+        low: f64,
+        /// See `low`.
+        high: f64,
+    },
     /// A computation stopped on request (Ctrl-C): the caller set the stop flag it passed in
     /// ([`crate::stop`]).
     #[error("interrupted")]
@@ -150,6 +183,18 @@ impl std::fmt::Display for Num {
         } else {
             write!(f, "{}e{exponent}", trim(mantissa))
         }
+    }
+}
+
+/// Why [`Error::CannotLift`].
+fn cannot_fly_reason(sinks: bool, heaviest_kg: f64) -> String {
+    if sinks {
+        "it lifts off but stops climbing before burnout (too heavy for its thrust)".to_owned()
+    } else {
+        format!(
+            "its thrust exceeds the weight only below {} kg",
+            Num(heaviest_kg)
+        )
     }
 }
 

@@ -25,6 +25,8 @@
 //!   table, mount, rail, stated uncertainties) and the launch conditions;
 //! - [`delay_options`]: the delays a flyer can use: sold, and AeroTech's drilled ones;
 //! - [`stop`]: stopping a long computation from outside (Ctrl-C);
+//! - [`ceiling`]: the safety limits of one motor under a waiver ceiling (the ceiling's line,
+//!   the lightest safe mass per `K`, a delay's band, a rocket's drag margin);
 //! - [`guide`]: one rocket on every motor that fits it, with statuses, the spread between data
 //!   files, exact uncertainty ranges and Monte Carlo bands.
 #![warn(missing_docs)]
@@ -32,6 +34,7 @@
 
 pub mod atmosphere;
 pub mod axis;
+pub mod ceiling;
 pub mod closed_form;
 pub mod contour;
 pub mod delay_options;

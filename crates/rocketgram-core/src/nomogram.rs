@@ -69,7 +69,7 @@ impl Default for NomogramOptions {
             max_lines: 15,
             extra_apogee_m: Vec::new(),
             extra_apex_time_s: Vec::new(),
-            delay_tolerance_s: 1.0,
+            delay_tolerance_s: crate::guide::DELAY_TOLERANCE_S,
             // Every line of the real catalogue passes its 1e-4 midpoint check from 20 (points
             // inserted where it misses take care of sharp bends): tests/it/nomogram.rs.
             support_points: 20,
@@ -553,6 +553,9 @@ impl Chart<'_> {
             .collect()
     }
 
+    /// The level line `quantity = target` on the true surface, traced from the grid of
+    /// `surfaces`. A target `<= 0` (a coast time before burnout) is never reached: no pieces,
+    /// not a wrong line.
     fn line(
         &self,
         surfaces: &Surfaces,
@@ -560,6 +563,13 @@ impl Chart<'_> {
         target: f64,
         trace: &TraceOptions,
     ) -> Result<LevelLine> {
+        if target <= 0.0 {
+            return Ok(LevelLine {
+                quantity,
+                target,
+                pieces: Vec::new(),
+            });
+        }
         let values = self.grid_values(surfaces, quantity);
         let grid = GridValues {
             nx: self.mass.points,
@@ -676,6 +686,53 @@ impl Chart<'_> {
     }
 }
 
+/// One level line `quantity = target` of `model` over the chart of `surfaces` (its axes and
+/// grid), traced and refined on the true surface as the nomogram's lines are: the same
+/// tracer and Bézier output ([`LevelLine`]) for a caller that wants one line, e.g. a waiver
+/// ceiling ([`crate::ceiling`]). No pieces when the target is out of the chart's reach or
+/// `<= 0`.
+///
+/// # Errors
+/// [`Error::InvalidSpline`] if a spline cannot be fitted (the tracer's only error).
+pub fn level_line(
+    model: &FlightModel,
+    surfaces: &Surfaces,
+    quantity: Quantity,
+    target: f64,
+    trace: &TraceOptions,
+) -> Result<LevelLine> {
+    let chart = Chart {
+        model,
+        mass: surfaces.mass,
+        k: surfaces.k,
+    };
+    chart.line(surfaces, quantity, target, trace)
+}
+
+/// The delay line of `delay_s` with its band `± tolerance_s` over the chart of `surfaces`: the
+/// coast-time lines `t_S - t_B = delay`, `delay - tolerance` and `delay + tolerance`, as the
+/// nomogram draws every sold delay. Rockets between the two edges eject within the tolerance
+/// of the apex.
+///
+/// # Errors
+/// As [`level_line`].
+pub fn delay_line(
+    model: &FlightModel,
+    surfaces: &Surfaces,
+    delay_s: f64,
+    tolerance_s: f64,
+    trace: &TraceOptions,
+) -> Result<DelayLine> {
+    let line = |t: f64| level_line(model, surfaces, Quantity::CoastTime, t, trace);
+    Ok(DelayLine {
+        delay_s,
+        tolerance_s,
+        center: line(delay_s)?,
+        early_edge: line(delay_s - tolerance_s)?,
+        late_edge: line(delay_s + tolerance_s)?,
+    })
+}
+
 /// `(min, max)` of a surface over the grid points where the rocket flies: points flagged
 /// [`FLAG_NO_LIFTOFF`] and non-finite values are left out; the other flags do not matter.
 ///
@@ -763,16 +820,7 @@ pub fn nomogram_until(
         .par_iter()
         .map(|&(q, t)| {
             stop::check(stop)?;
-            if t > 0.0 {
-                chart.line(&surfaces, q, t, &trace)
-            } else {
-                // A coast time <= 0 is never reached: no line, not a wrong one.
-                Ok(LevelLine {
-                    quantity: q,
-                    target: t,
-                    pieces: Vec::new(),
-                })
-            }
+            chart.line(&surfaces, q, t, &trace)
         })
         .collect::<Result<_>>()?;
     let delay_part = lines.split_off(limits.len() + apogee_targets.len() + time_targets.len());

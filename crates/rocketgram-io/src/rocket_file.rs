@@ -597,6 +597,101 @@ pub fn uncertainty_box(
     Ok(Some(((m - dm, m + dm), (k_kg_m - dk, k_kg_m + dk))))
 }
 
+/// What a flyer gives of one rocket for one motor's questions (`rocketgram limits`): values
+/// on their own, or over a rocket description (a rocket file's), each replacing its value.
+/// Units are SI.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RocketValues {
+    /// Liftoff mass, motor loaded, kg.
+    pub liftoff_mass_kg: Option<f64>,
+    /// Dry mass, kg (the motor's loaded mass is added).
+    pub dry_mass_kg: Option<f64>,
+    /// Body diameter, m.
+    pub diameter_m: Option<f64>,
+    /// A constant `Cd` (replaces a description's table).
+    pub cd: Option<f64>,
+    /// The drag parameter at the site, kg/m (instead of a body; not with a description).
+    pub k_kg_m: Option<f64>,
+}
+
+/// One rocket on one motor, as far as it was given: the engine's rocket when both a mass and
+/// a drag are known, the body diameter when one is, and the flight configuration with the
+/// description's drag table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RocketOnMotor {
+    /// Liftoff mass and drag, when both are known.
+    pub rocket: Option<rocketgram_core::Rocket>,
+    /// Body diameter, m.
+    pub diameter_m: Option<f64>,
+    /// `base` with the description's drag shape (a table that no `cd` replaced).
+    pub config: rocketgram_core::FlightConfig,
+}
+
+/// The rocket of `values` over `description` on a motor of loaded mass `motor_loaded_kg`:
+/// liftoff mass = the given liftoff mass, else the dry mass (given, else the description's)
+/// plus the motor's; drag = `K`, else a body of the diameter with `Cd` (given, else the
+/// description's low-Mach `Cd`, its table flown as the drag shape). The engine checks the
+/// values' ranges when it flies them.
+///
+/// # Errors
+/// [`Error::Input`] naming the argument for `k` with a description or with a diameter, a `cd`
+/// without a diameter, and a mass without a drag.
+pub fn rocket_on_motor(
+    description: Option<&RocketDescription>,
+    values: &RocketValues,
+    motor_loaded_kg: f64,
+    base: &rocketgram_core::FlightConfig,
+) -> Result<RocketOnMotor> {
+    let bad = |field: &str, reason: &str| Error::Input {
+        path: PathBuf::from("<arguments>"),
+        line: None,
+        field: Some(field.to_owned()),
+        reason: reason.to_owned(),
+    };
+    if values.k_kg_m.is_some() && (description.is_some() || values.diameter_m.is_some()) {
+        return Err(bad(
+            "k",
+            "give the drag either as k, or as a body (a diameter with cd, or a rocket file), \
+             not both",
+        ));
+    }
+    let dry = values.dry_mass_kg.or(description.map(|r| r.dry_mass_kg));
+    let liftoff_mass_kg = values.liftoff_mass_kg.or(dry.map(|d| d + motor_loaded_kg));
+    let diameter_m = values.diameter_m.or(description.map(|r| r.diameter_m));
+    let cd = values.cd.or(description.map(|r| r.drag.cd_low_mach()));
+    let config = match description {
+        Some(r) if values.cd.is_none() => r.flight_config(base),
+        _ => base.clone(),
+    };
+    let drag = match (values.k_kg_m, diameter_m, cd) {
+        (Some(k), _, _) => Some(rocketgram_core::Drag::K(k)),
+        (None, Some(diameter_m), Some(cd)) => Some(rocketgram_core::Drag::Body { diameter_m, cd }),
+        (None, None, Some(_)) => {
+            return Err(bad(
+                "cd",
+                "cd needs the body diameter: give diameter too, or the drag as k",
+            ));
+        }
+        (None, _, None) => None,
+    };
+    if liftoff_mass_kg.is_some() && drag.is_none() {
+        return Err(bad(
+            "cd",
+            "a rocket's mass needs its drag: give the diameter with cd, or k, or a rocket file",
+        ));
+    }
+    Ok(RocketOnMotor {
+        rocket: liftoff_mass_kg
+            .zip(drag)
+            .map(|(liftoff_mass_kg, drag)| rocketgram_core::Rocket {
+                liftoff_mass_kg,
+                drag,
+            }),
+        diameter_m,
+        config,
+    })
+}
+
 /// The file key a core validation error is about.
 fn core_key(e: &rocketgram_core::Error) -> Option<&'static str> {
     match e {

@@ -236,14 +236,17 @@ fn core_parts(e: &rocketgram_core::Error) -> (Class, Option<&'static str>) {
     match e {
         E::OutOfRange { name, .. } => (Class::InvalidValue, Some(*name)),
         E::UnknownName { parameter, .. } => (Class::InvalidValue, Some(*parameter)),
-        E::LiftoffMassBelowMotor { .. } => (Class::InvalidValue, Some("mass")),
+        E::LiftoffMassBelowMotor { .. } | E::CannotLift { .. } => {
+            (Class::InvalidValue, Some("mass"))
+        }
         E::InvalidConfig { parameter, .. } => (Class::InvalidValue, Some(*parameter)),
         E::InvalidDragTable { .. } => (Class::InvalidValue, Some("drag table")),
         E::InvalidCurve { .. } => (Class::InvalidValue, None),
         E::InvalidSpline { .. }
         | E::ApexNotConverged { .. }
         | E::Diverged { .. }
-        | E::TooStiff { .. } => (Class::Integration, None),
+        | E::TooStiff { .. }
+        | E::SearchFailed { .. } => (Class::Integration, None),
         // Turned back into the KeyboardInterrupt that caused it by the interruptible calls.
         E::Cancelled => (Class::Base, None),
     }

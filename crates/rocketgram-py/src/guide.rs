@@ -68,7 +68,7 @@ impl Given {
     }
 }
 
-fn opt_si(
+pub(crate) fn opt_si(
     v: Option<&Given>,
     parameter: &'static str,
     parse: fn(&str) -> std::result::Result<f64, String>,
@@ -244,7 +244,7 @@ pub fn read_drag_table(
 pub struct PyRocket {
     pub(crate) rocket: RocketDescription,
     drag_table: Option<DragTableFile>,
-    launch: LaunchFile,
+    pub(crate) launch: LaunchFile,
     file: Option<PathBuf>,
 }
 

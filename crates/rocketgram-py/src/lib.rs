@@ -14,6 +14,7 @@ mod flight;
 mod flights;
 mod guide;
 mod interrupt;
+mod limits;
 mod motor;
 mod nomogram;
 mod results;
@@ -36,6 +37,8 @@ mod _core {
     use super::guide::{
         PyDragTable, PyGuideEntry, PyGuideResult, PyRocket, guide, read_drag_table,
     };
+    #[pymodule_export]
+    use super::limits::{PyCdMargin, PyCeilingLimits, PySafeMass, limits};
     #[pymodule_export]
     use super::motor::{PyCatalog, PyFetchReport, PyMotor, PyMotorCurve, read_motor_file};
     #[pymodule_export]

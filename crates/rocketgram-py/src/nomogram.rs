@@ -211,7 +211,7 @@ impl PyLevelLine {
     }
 }
 
-fn level_line(py: Python<'_>, line: LevelLine) -> PyResult<Py<PyLevelLine>> {
+pub(crate) fn level_line(py: Python<'_>, line: LevelLine) -> PyResult<Py<PyLevelLine>> {
     let max_rel_deviation = line.max_rel_deviation();
     let pieces = line
         .pieces
@@ -259,7 +259,7 @@ impl PyDelayLine {
     }
 }
 
-fn delay_line(py: Python<'_>, d: DelayLine) -> PyResult<Py<PyDelayLine>> {
+pub(crate) fn delay_line(py: Python<'_>, d: DelayLine) -> PyResult<Py<PyDelayLine>> {
     Py::new(
         py,
         PyDelayLine {
@@ -351,7 +351,7 @@ impl PyNomogram {
 
 /// The chart keyword arguments of `surface()` and `nomogram()` as the core's options (the
 /// other options at their defaults); checked by [`NomogramOptions::validate`].
-fn chart_options(
+pub(crate) fn chart_options(
     grid: Option<&Bound<'_, PyAny>>,
     mass_range: Option<(f64, f64)>,
     k_range: Option<(f64, f64)>,

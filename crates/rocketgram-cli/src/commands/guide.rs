@@ -12,13 +12,11 @@ use rocketgram_core::{FlightConfig, ImpulseClass, Model, MotorType};
 use rocketgram_io::drag_table::DragTableFormat;
 use rocketgram_io::guide::{GuideFilter, guide_motors};
 use rocketgram_io::guide_report::{ReportSource, write_csv, write_json, write_table};
-use rocketgram_io::rocket_file::{
-    LaunchOverrides, RocketOverrides, launch_conditions, rocket_input,
-};
+use rocketgram_io::rocket_file::{RocketOverrides, launch_conditions, rocket_input};
 use rocketgram_io::units::{self, Amount, UnitSystem};
 
 use super::catalog;
-use super::setup::named;
+use super::setup::{LaunchArgs, named};
 use crate::host::{Exit, Host};
 use crate::interrupt::run_stoppable;
 
@@ -85,18 +83,9 @@ pub struct GuideArgs {
     /// Dry-mass uncertainty: `50g`, `2oz` or `5%`
     #[arg(long, value_name = "AMOUNT", value_parser = mass_amount)]
     pub mass_uncertainty: Option<Amount>,
-    /// Launch-site altitude above sea level: `1400m`, `4600ft` (default: the file's, else 0)
-    #[arg(long, value_name = "LENGTH", value_parser = units::length_m, allow_hyphen_values = true)]
-    pub site_altitude: Option<f64>,
-    /// Temperature of the day at the site: `30C`, `86F`, `303K`
-    #[arg(long, value_name = "TEMP", value_parser = units::temperature_k, conflicts_with = "temperature_offset", allow_hyphen_values = true)]
-    pub temperature: Option<f64>,
-    /// Temperature offset of the day from the standard atmosphere, K
-    #[arg(long, value_name = "KELVIN", value_parser = units::temperature_difference_k, allow_hyphen_values = true)]
-    pub temperature_offset: Option<f64>,
-    /// Ceiling (waiver) above ground level: `3000m`, `10000ft`
-    #[arg(long, value_name = "LENGTH", value_parser = units::length_m)]
-    pub ceiling: Option<f64>,
+    /// The day's conditions.
+    #[command(flatten)]
+    pub launch: LaunchArgs,
     /// Model level
     #[arg(long, value_name = "MODEL", value_parser = named::<Model>(), default_value = "atmosphere")]
     pub model: Model,
@@ -170,15 +159,6 @@ impl GuideArgs {
         }
     }
 
-    fn launch(&self) -> LaunchOverrides {
-        LaunchOverrides {
-            site_altitude_m: self.site_altitude,
-            temperature_k: self.temperature,
-            temperature_offset_k: self.temperature_offset,
-            ceiling_agl_m: self.ceiling,
-        }
-    }
-
     fn options(&self) -> GuideOptions {
         GuideOptions {
             limits: Limits {
@@ -210,7 +190,7 @@ pub fn run(
     host: &mut dyn Host,
 ) -> anyhow::Result<Exit> {
     let input = rocket_input(args.rocket.as_deref(), &args.overrides())?;
-    let launch = launch_conditions(&input.launch, &args.launch())?;
+    let launch = launch_conditions(&input.launch, &args.launch.overrides())?;
     let cat = catalog::open(catalog_dir)?;
     let filter = GuideFilter {
         manufacturer: args.manufacturer.clone(),

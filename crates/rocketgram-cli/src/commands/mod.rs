@@ -5,5 +5,6 @@ pub mod draw;
 pub mod fetch;
 pub mod flight;
 pub mod guide;
+pub mod limits;
 pub mod nomograms;
 pub mod setup;

@@ -1,5 +1,6 @@
-//! Launch site and model flags shared by `rocketgram flight` and `rocketgram nomograms`, and
-//! the value parsers built from the core's name tables.
+//! Launch site and model flags shared by `rocketgram flight` and `rocketgram nomograms`, the
+//! day's conditions shared by `rocketgram guide` and `rocketgram limits`, and the value parsers
+//! built from the core's name tables.
 
 use std::ffi::OsStr;
 use std::marker::PhantomData;
@@ -10,6 +11,7 @@ use clap::error::{ContextKind, ContextValue, ErrorKind};
 use rocketgram_core::limits::{THREADS, check_threads};
 use rocketgram_core::nomogram::GRID_POINTS;
 use rocketgram_core::{FlightConfig, GravityModel, LaunchSite, Model, Named};
+use rocketgram_io::rocket_file::LaunchOverrides;
 
 use crate::units;
 
@@ -158,5 +160,36 @@ impl SetupArgs {
             temperature_offset_k: self.temperature_offset,
         };
         (site, config)
+    }
+}
+
+/// The day's conditions of the commands that read a rocket file (`rocketgram guide`,
+/// `rocketgram limits`): each replaces the file's `[launch]` value.
+#[derive(Debug, Args)]
+pub struct LaunchArgs {
+    /// Launch-site altitude above sea level: `1400m`, `4600ft` (default: the file's, else 0)
+    #[arg(long, value_name = "LENGTH", value_parser = units::length_m, allow_hyphen_values = true)]
+    pub site_altitude: Option<f64>,
+    /// Temperature of the day at the site: `30C`, `86F`, `303K`
+    #[arg(long, value_name = "TEMP", value_parser = units::temperature_k, conflicts_with = "temperature_offset", allow_hyphen_values = true)]
+    pub temperature: Option<f64>,
+    /// Temperature offset of the day from the standard atmosphere, K
+    #[arg(long, value_name = "KELVIN", value_parser = units::temperature_difference_k, allow_hyphen_values = true)]
+    pub temperature_offset: Option<f64>,
+    /// Ceiling (waiver) above ground level: `3000m`, `10000ft`
+    #[arg(long, value_name = "LENGTH", value_parser = units::length_m, allow_hyphen_values = true)]
+    pub ceiling: Option<f64>,
+}
+
+impl LaunchArgs {
+    /// The flags as the io crate's overrides of a rocket file's `[launch]`.
+    #[must_use]
+    pub fn overrides(&self) -> LaunchOverrides {
+        LaunchOverrides {
+            site_altitude_m: self.site_altitude,
+            temperature_k: self.temperature,
+            temperature_offset_k: self.temperature_offset,
+            ceiling_agl_m: self.ceiling,
+        }
     }
 }
