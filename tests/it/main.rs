@@ -7,6 +7,7 @@
 //! the benches share.
 
 mod catalog;
+mod ceiling;
 mod cli_flight;
 mod cli_limits;
 mod fetch;
