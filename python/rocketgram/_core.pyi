@@ -25,6 +25,8 @@ __all__ = [
     "BestMass",
     "Catalog",
     "CatalogError",
+    "CdMargin",
+    "CeilingLimits",
     "DelayLine",
     "DownloadError",
     "DragTable",
@@ -48,6 +50,7 @@ __all__ = [
     "ResultsFileError",
     "Rocket",
     "RocketgramError",
+    "SafeMass",
     "Surfaces",
     "Trajectory",
     "__version__",
@@ -55,6 +58,7 @@ __all__ = [
     "flight",
     "flights",
     "guide",
+    "limits",
     "nomogram",
     "open_results",
     "parse_diameter",
@@ -850,3 +854,95 @@ def guide(
         "apogee", "motor", "impulse", "thrust_to_weight", "rail_speed", "delay_error", "mass"
     ] = "apogee",
 ) -> GuideResult: ...
+
+@final
+class SafeMass:
+    @property
+    def k_kg_m(self) -> float: ...
+    @property
+    def cd(self) -> float | None: ...
+    @property
+    def lightest_kg(self) -> float | None: ...
+    @property
+    def every_mass_under(self) -> bool: ...
+    @property
+    def under_kg(self) -> list[tuple[float, float]]: ...
+    @property
+    def delay_window_kg(self) -> list[tuple[float, float]]: ...
+
+@final
+class CdMargin:
+    @property
+    def liftoff_mass_kg(self) -> float: ...
+    @property
+    def k_kg_m(self) -> float: ...
+    @property
+    def cd(self) -> float | None: ...
+    @property
+    def apogee_m(self) -> float: ...
+    @property
+    def over(self) -> bool: ...
+    @property
+    def vacuum_apogee_m(self) -> float: ...
+    @property
+    def k_at_ceiling_kg_m(self) -> float | None: ...
+    @property
+    def cd_at_ceiling(self) -> float | None: ...
+    @property
+    def relative_error(self) -> float | None: ...
+
+@final
+class CeilingLimits:
+    @property
+    def designation(self) -> str: ...
+    @property
+    def model(self) -> _Model: ...
+    @property
+    def ceiling_m(self) -> float: ...
+    @property
+    def site_altitude_m(self) -> float: ...
+    @property
+    def temperature_offset_k(self) -> float: ...
+    @property
+    def site_density_kg_m3(self) -> float: ...
+    @property
+    def mass_range_kg(self) -> tuple[float, float]: ...
+    @property
+    def k_range_kg_m(self) -> tuple[float, float]: ...
+    @property
+    def k_scale(self) -> _Scale: ...
+    @property
+    def heaviest_liftoff_mass_kg(self) -> float: ...
+    @property
+    def line(self) -> LevelLine: ...
+    @property
+    def diameter_m(self) -> float | None: ...
+    @property
+    def table(self) -> list[SafeMass]: ...
+    @property
+    def delay(self) -> DelayLine | None: ...
+    @property
+    def rocket(self) -> CdMargin | None: ...
+
+def limits(
+    motor: Motor,
+    *,
+    ceiling: _Value | None = None,
+    rocket: Rocket | None = None,
+    mass: _Value | None = None,
+    dry_mass: _Value | None = None,
+    diameter: _Value | None = None,
+    cd: float | None = None,
+    k: float | None = None,
+    k_values: Sequence[float] | None = None,
+    delay: _Value | None = None,
+    delay_tolerance: float = ...,
+    site_altitude: _Value | None = None,
+    temperature: _Value | None = None,
+    temperature_offset: float | None = None,
+    model: _Model = "atmosphere",
+    grid: int | tuple[int, int] | None = None,
+    mass_range: tuple[float, float] | None = None,
+    k_range: tuple[float, float] | None = None,
+    k_scale: _Scale = "log",
+) -> CeilingLimits: ...

@@ -349,17 +349,11 @@ impl Text<'_> {
             }
         }
         if let Some(d) = &l.delay {
-            let pieces = |line: &rocketgram_core::nomogram::LevelLine| line.pieces.len();
             writeln!(
                 out,
                 "\nDelay {} s: fires within ±{} s of the apex between the coast-time lines {} s \
-                 and {} s ({} and {} pieces on the chart; --json has their Bézier points).",
-                d.delay_s,
-                d.tolerance_s,
-                d.early_edge.target,
-                d.late_edge.target,
-                pieces(&d.early_edge),
-                pieces(&d.late_edge)
+                 and {} s (--json has their Bézier control points).",
+                d.delay_s, d.tolerance_s, d.early_edge.target, d.late_edge.target
             )?;
         }
         writeln!(
