@@ -305,7 +305,7 @@ fn windows(
 fn table(
     model: &FlightModel,
     mass: &Axis,
-    ks: &[(Option<f64>, f64)],
+    ks: &[RowDrag],
     ceiling_m: f64,
     delay: Option<(f64, f64)>,
 ) -> Result<Vec<SafeMass>> {
@@ -398,14 +398,18 @@ fn with(mut values: Vec<f64>, extra: Option<f64>) -> Vec<f64> {
     values
 }
 
-/// The rows of the table, `(Cd, K)`, and the diameter of a table by `Cd` (see
+/// One row of the table to compute: the `Cd` it is at the table's diameter (a table by `Cd`),
+/// and its `K`, kg/m.
+type RowDrag = (Option<f64>, f64);
+
+/// The rows of the table and the diameter of a table by `Cd` (see
 /// [`CeilingOptions::k_values_kg_m`]).
 fn table_rows(
     model: &FlightModel,
     k_axis: &Axis,
     options: &CeilingOptions,
     rocket: Option<&Rocket>,
-) -> Result<(Option<f64>, Vec<(Option<f64>, f64)>)> {
+) -> Result<(Option<f64>, Vec<RowDrag>)> {
     if let Some(ks) = &options.k_values_kg_m {
         return Ok((None, ks.iter().map(|&k| (None, k)).collect()));
     }

@@ -14,6 +14,11 @@ use crate::guide::{Given, PyRocket, opt_si};
 use crate::motor::PyMotor;
 use crate::nomogram::{PyDelayLine, PyLevelLine, chart_options, delay_line, level_line};
 
+/// An optional number as Python shows it.
+fn py_opt(v: Option<f64>) -> String {
+    v.map_or_else(|| "None".to_owned(), |x| format!("{x}"))
+}
+
 fn pairs(w: &[MassWindow]) -> Vec<(f64, f64)> {
     w.iter().map(|w| (w.from_kg, w.to_kg)).collect()
 }
@@ -43,8 +48,15 @@ pub struct PySafeMass {
 impl PySafeMass {
     fn __repr__(&self) -> String {
         format!(
-            "SafeMass(k_kg_m={:.5}, cd={:?}, lightest_kg={:?}, every_mass_under={})",
-            self.k_kg_m, self.cd, self.lightest_kg, self.every_mass_under
+            "SafeMass(k_kg_m={:.5}, cd={}, lightest_kg={}, every_mass_under={})",
+            self.k_kg_m,
+            py_opt(self.cd),
+            py_opt(self.lightest_kg),
+            if self.every_mass_under {
+                "True"
+            } else {
+                "False"
+            }
         )
     }
 }
@@ -91,8 +103,11 @@ pub struct PyCdMargin {
 impl PyCdMargin {
     fn __repr__(&self) -> String {
         format!(
-            "CdMargin(apogee_m={:.1}, over={}, cd_at_ceiling={:?}, relative_error={:?})",
-            self.apogee_m, self.over, self.cd_at_ceiling, self.relative_error
+            "CdMargin(apogee_m={:.1}, over={}, cd_at_ceiling={}, relative_error={})",
+            self.apogee_m,
+            if self.over { "True" } else { "False" },
+            py_opt(self.cd_at_ceiling),
+            py_opt(self.relative_error)
         )
     }
 }
@@ -156,7 +171,11 @@ impl PyCeilingLimits {
             self.designation,
             self.ceiling_m,
             self.table.len(),
-            self.rocket.is_some()
+            if self.rocket.is_some() {
+                "True"
+            } else {
+                "False"
+            }
         )
     }
 }
