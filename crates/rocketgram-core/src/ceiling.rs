@@ -47,7 +47,8 @@ use crate::nomogram::{self, DelayLine, LevelLine, NomogramOptions, Quantity};
 pub const REL_TOL: f64 = 1e-9;
 
 /// Most rows of the table ([`CeilingOptions::k_values_kg_m`]): each row is a row of flights
-/// across the chart's masses, and a table longer than this is no longer read.
+/// across the chart's masses, and a table longer than this is no longer read. Checked by
+/// `options_are_validated` below and `tests/python/test_ceiling.py`.
 pub const MAX_TABLE_ROWS: usize = 100;
 
 /// Rows of the table by `K` when none are given: equally spaced on the chart's `K` axis.
