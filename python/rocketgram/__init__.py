@@ -10,6 +10,7 @@ Examples
 >>> cat = rocketgram.Catalog.open("catalog/")                      # doctest: +SKIP
 >>> j350 = cat.find("J350W")                                        # doctest: +SKIP
 >>> r = rocketgram.flight(j350, mass=4.5, diameter=0.12, cd=0.75)   # doctest: +SKIP
+>>> c = rocketgram.calibrate(cat.find("H128W"), mass=1.45, apogee="640m", diameter="54mm")  # doctest: +SKIP
 >>> nomo = rocketgram.nomogram(j350)                                # doctest: +SKIP
 >>> results = rocketgram.open_results("aerotech.mcap")              # doctest: +SKIP
 >>> fig = rocketgram.plot.nomogram(results.find("J350W").nomogram)  # doctest: +SKIP
@@ -22,6 +23,7 @@ from rocketgram._core import (
     MAX_FLIGHTS,
     BatchReport,
     BestMass,
+    Calibration,
     Catalog,
     DelayLine,
     DragTable,
@@ -41,6 +43,7 @@ from rocketgram._core import (
     Surfaces,
     Trajectory,
     __version__,
+    calibrate,
     flight,
     guide,
     nomogram,
@@ -74,6 +77,7 @@ __all__ = [
     "MAX_FLIGHTS",
     "BatchReport",
     "BestMass",
+    "Calibration",
     "Catalog",
     "CatalogError",
     "DelayLine",
@@ -103,6 +107,7 @@ __all__ = [
     "Surfaces",
     "Trajectory",
     "__version__",
+    "calibrate",
     "flight",
     "flights",
     "guide",

@@ -6,7 +6,9 @@
 //! rocket sets, the error measure) are the library of this package, `rocketgram_tests`, which
 //! the benches share.
 
+mod calibrate;
 mod catalog;
+mod cli_calibrate;
 mod cli_flight;
 mod cli_limits;
 mod fetch;

@@ -350,12 +350,10 @@ fn integrate(
     }
 }
 
-/// Solves a problem; `None` when the rocket does not lift off or stalls before burnout.
-#[must_use]
-pub fn solve(p: &RefProblem) -> Option<RefResult> {
-    let curve = Curve::new(&p.points);
-    let i_tot = curve.total();
-    let per_impulse = p.propellant_kg / i_tot;
+/// The burning segments of a problem's curve and its liftoff `(segment, time)`: the first
+/// segment whose end has thrust above weight, bisection inside it.
+fn liftoff(p: &RefProblem, curve: &Curve<'_>) -> (Vec<usize>, Option<(usize, f64)>) {
+    let per_impulse = p.propellant_kg / curve.total();
     let m = |imp: f64| p.mass_kg - per_impulse * imp;
     let g = p.g_pad();
     let excess = |i: usize, t: f64| {
@@ -391,6 +389,18 @@ pub fn solve(p: &RefProblem) -> Option<RefResult> {
             break;
         }
     }
+    (segments, liftoff)
+}
+
+/// Solves a problem; `None` when the rocket does not lift off or stalls before burnout.
+#[must_use]
+pub fn solve(p: &RefProblem) -> Option<RefResult> {
+    let curve = Curve::new(&p.points);
+    let i_tot = curve.total();
+    let per_impulse = p.propellant_kg / i_tot;
+    let m = |imp: f64| p.mass_kg - per_impulse * imp;
+    let n = p.points.len();
+    let (segments, liftoff) = liftoff(p, &curve);
     let (i0, t_0) = liftoff?;
     let mut y = [0.0, 0.0];
     for &i in segments.iter().filter(|&&i| i >= i0) {
@@ -435,4 +445,59 @@ pub fn solve(p: &RefProblem) -> Option<RefResult> {
         t_s: t_prev + lo,
         h_s,
     })
+}
+
+/// Height and velocity of the reference flight at `times` (s from ignition, ascending): 0 on
+/// the pad before liftoff, then the burn and the ballistic flight after burnout, up through the
+/// apex and down again (the drag `v|v|` opposes the motion both ways), each time reached
+/// exactly by the adaptive integration. The altimeter logs of the calibration tests are
+/// written from it. `None` when the rocket does not lift off or falls below the pad in the
+/// burn.
+#[must_use]
+pub fn states_at(p: &RefProblem, times: &[f64]) -> Option<Vec<(f64, f64)>> {
+    let curve = Curve::new(&p.points);
+    let per_impulse = p.propellant_kg / curve.total();
+    let m = |imp: f64| p.mass_kg - per_impulse * imp;
+    let (segments, liftoff) = liftoff(p, &curve);
+    let (i0, t_0) = liftoff?;
+    let mut out = Vec::with_capacity(times.len());
+    let mut next = times.partition_point(|&t| t <= t_0);
+    out.resize(next, (0.0, 0.0));
+    let (mut t, mut y) = (t_0, [0.0, 0.0]);
+    let never = |_: [f64; 2]| false;
+    // Integrates from `t` to each requested time up to `end`, then to `end`.
+    let advance = |acc: &dyn Fn(f64, f64, f64) -> f64,
+                   end: f64,
+                   t: &mut f64,
+                   y: &mut [f64; 2],
+                   out: &mut Vec<(f64, f64)>,
+                   next: &mut usize| {
+        while *next < times.len() && times[*next] <= end {
+            if times[*next] > *t {
+                *y = integrate(acc, *t, times[*next], *y, &never).1;
+                *t = times[*next];
+            }
+            out.push((y[0], y[1]));
+            *next += 1;
+        }
+        if end.is_finite() && end > *t {
+            *y = integrate(acc, *t, end, *y, &never).1;
+            *t = end;
+        }
+    };
+    for &i in segments.iter().filter(|&&i| i >= i0) {
+        let end = p.points[i + 1].0;
+        let acc = |t: f64, h: f64, v: f64| {
+            let (f, imp) = curve.thrust_impulse(i, t);
+            p.accel(f, m(imp), h, v)
+        };
+        advance(&acc, end, &mut t, &mut y, &mut out, &mut next);
+        if y[0] < 0.0 {
+            return None;
+        }
+    }
+    let m0 = p.coast_mass_kg.unwrap_or_else(|| m(curve.total()));
+    let acc = |_t: f64, h: f64, v: f64| p.accel(0.0, m0, h, v);
+    advance(&acc, f64::INFINITY, &mut t, &mut y, &mut out, &mut next);
+    Some(out)
 }

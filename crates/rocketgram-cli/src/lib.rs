@@ -46,6 +46,8 @@ pub enum Command {
     Catalog(commands::catalog::CatalogArgs),
     /// Apogee and time to apogee of one rocket on one motor
     Flight(commands::flight::FlightArgs),
+    /// The K (and Cd) that reproduces a flight: from its apogee, or fitted to an altimeter log
+    Calibrate(Box<commands::calibrate::CalibrateArgs>),
     /// One rocket on every catalogue motor that fits it: apogee, delays, status, uncertainty
     Guide(Box<commands::guide::GuideArgs>),
     /// Nomograms of many motors, in parallel, into one results file (MCAP), or into a PDF
@@ -91,6 +93,10 @@ pub fn hint(err: &rocketgram_io::Error) -> Option<&'static str> {
         E::MotorLookup(L::Ambiguous { hint, .. }) if hint.names_manufacturer() => {
             Some(" (--manufacturer NAME)")
         }
+        E::LogUnitMissing { quantity, .. } => Some(match quantity {
+            rocketgram_io::altimeter_log::LogQuantity::Time => " (--log-time-unit s or ms)",
+            rocketgram_io::altimeter_log::LogQuantity::Altitude => " (--log-altitude-unit ft or m)",
+        }),
         _ => None,
     }
 }
@@ -112,6 +118,7 @@ pub fn run_with(cli: Cli, out: &mut dyn Write, host: &mut dyn Host) -> anyhow::R
     match cli.command {
         Command::Catalog(args) => commands::catalog::run(args, catalog, out),
         Command::Flight(args) => commands::flight::run(&args, catalog, out),
+        Command::Calibrate(args) => commands::calibrate::run(&args, catalog, out),
         Command::Nomograms(args) => commands::nomograms::run(&args, catalog, out, host),
         Command::Guide(args) => commands::guide::run(&args, catalog, out, host),
         Command::Render(args) => {

@@ -240,7 +240,7 @@ impl Marching<'_> {
 }
 
 /// Regula falsi (Anderson–Björck variant) on `[a, b]` with `g(a)`, `g(b)` of opposite signs.
-fn anderson_bjorck(
+pub(crate) fn anderson_bjorck(
     g: &dyn Fn(f64) -> Option<f64>,
     a: f64,
     b: f64,

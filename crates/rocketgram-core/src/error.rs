@@ -111,6 +111,10 @@ pub enum Error {
     /// ([`crate::stop`]).
     #[error("interrupted")]
     Cancelled,
+    /// A calibration from a flight found no drag that reproduces it, or a log it cannot fit
+    /// ([`crate::calibrate`]).
+    #[error(transparent)]
+    Calibration(#[from] crate::calibrate::CalibrationError),
 }
 
 /// A number as messages print it: `NaN`, `inf`, `-inf`; `0`; at most 9 significant digits,

@@ -26,12 +26,15 @@
 //! - [`delay_options`]: the delays a flyer can use: sold, and AeroTech's drilled ones;
 //! - [`stop`]: stopping a long computation from outside (Ctrl-C);
 //! - [`guide`]: one rocket on every motor that fits it, with statuses, the spread between data
-//!   files, exact uncertainty ranges and Monte Carlo bands.
+//!   files, exact uncertainty ranges and Monte Carlo bands;
+//! - [`calibrate`]: the `K` (and `Cd`) that reproduces a flight that happened, from its apogee
+//!   or by a least-squares fit to an altimeter log.
 #![warn(missing_docs)]
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
 pub mod atmosphere;
 pub mod axis;
+pub mod calibrate;
 pub mod closed_form;
 pub mod contour;
 pub mod delay_options;

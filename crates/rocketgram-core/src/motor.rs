@@ -373,6 +373,27 @@ pub struct Motor {
 }
 
 impl Motor {
+    /// The same motor with every thrust of its curve multiplied by `factor` (total impulse and
+    /// average thrust scale with it; burn time, masses and delays are kept): the impulse
+    /// variation of the guide's Monte Carlo and the thrust scale of a calibration fit.
+    ///
+    /// # Errors
+    /// [`Error::InvalidCurve`] when the scaled curve is not a valid curve (a `factor` that is
+    /// not finite and `> 0`).
+    pub fn with_thrust_scaled(&self, factor: f64) -> Result<Self> {
+        let points: Vec<(f64, f64)> = self
+            .curve
+            .times_s()
+            .iter()
+            .zip(self.curve.thrusts_n())
+            .map(|(&t, &f)| (t, f * factor))
+            .collect();
+        Ok(Self {
+            curve: ThrustCurve::new(&points)?,
+            ..self.clone()
+        })
+    }
+
     /// Checks the scalar fields (the curve is valid by construction).
     ///
     /// # Errors

@@ -121,8 +121,9 @@ pub fn read_drag_table(path: &Path, format: Option<DragTableFormat>) -> Result<D
     parse_drag_table(&text, path, format)
 }
 
-/// Splits a row at `,`, `;` or tabs, else at blanks; cells trimmed.
-fn split_cells(line: &str) -> Vec<&str> {
+/// Splits a row at `,`, `;` or tabs, else at blanks; cells trimmed (drag tables and altimeter
+/// logs).
+pub(crate) fn split_cells(line: &str) -> Vec<&str> {
     let line = line.trim();
     if line.contains(',') {
         line.split(',').map(str::trim).collect()

@@ -352,6 +352,25 @@ pub enum Error {
         /// What is wrong, naming the key or column and what is allowed.
         reason: String,
     },
+    /// A column of an altimeter log whose unit is not known: not in its header and not given,
+    /// or a word there that is not a unit of its quantity.
+    #[error(
+        "{}{}: the {quantity} column `{column}` {why}",
+        path.display(),
+        line.map_or_else(String::new, |l| format!(":{l}"))
+    )]
+    LogUnitMissing {
+        /// The log.
+        path: PathBuf,
+        /// The header's line, 1-based (`None` without a header).
+        line: Option<usize>,
+        /// The column, as the header names it.
+        column: String,
+        /// Time or altitude.
+        quantity: crate::altimeter_log::LogQuantity,
+        /// What is missing or wrong, and what is allowed.
+        why: String,
+    },
     /// A batch run in which every motor failed: no results file is written, an existing one is
     /// kept.
     #[error(

@@ -19,11 +19,13 @@
 //! - [`batch`]: the nomograms of many motors, computed in parallel into one results file;
 //! - [`rocket_file`]: `rocket.toml`, a rocket description for the motor guide;
 //! - [`drag_table`]: `Cd(Mach)` tables from CSV (two columns, RASAero II, OpenRocket);
+//! - [`altimeter_log`]: altimeter logs (time and altitude) for the calibration fit;
 //! - [`guide`]: the catalogue motors that fit a rocket, as the core's guide motors;
 //! - [`guide_report`]: the guide's table, CSV and JSON;
 //! - [`units`]: unit-aware parsing of typed values, and the units of shown values.
 #![warn(missing_docs)]
 
+pub mod altimeter_log;
 pub mod atomic;
 pub mod batch;
 pub mod catalog;

@@ -30,7 +30,10 @@ pub fn read_motor_file(path: &Path) -> Result<MotorFile> {
             "unknown motor file extension (expected .eng or .rse)",
         )
     })?;
-    let bytes = read_capped(path)?;
+    let bytes = read_capped(path, MAX_MOTOR_FILE_BYTES, || Error::TooLarge {
+        path: path.into(),
+        limit: MAX_MOTOR_FILE_BYTES,
+    })?;
     parse_motor_bytes(&bytes, format, path)
 }
 
@@ -47,8 +50,14 @@ pub fn parse_motor_bytes(bytes: &[u8], format: FileFormat, path: &Path) -> Resul
     }
 }
 
-/// The bytes of the regular file `path` (a link is followed), at most [`MAX_MOTOR_FILE_BYTES`].
-fn read_capped(path: &Path) -> Result<Vec<u8>> {
+/// The bytes of the regular file `path` (a link is followed), at most `limit`: one byte more
+/// is read to tell, and then `too_large` is the error. A FIFO or device is
+/// [`Error::Skipped`] before it is opened. Motor files and altimeter logs are read by it.
+pub(crate) fn read_capped(
+    path: &Path,
+    limit: u64,
+    too_large: impl FnOnce() -> Error,
+) -> Result<Vec<u8>> {
     let io_err = |source| Error::Io {
         path: path.into(),
         source,
@@ -64,14 +73,11 @@ fn read_capped(path: &Path) -> Result<Vec<u8>> {
     }
     let file = std::fs::File::open(path).map_err(io_err)?;
     let mut bytes = Vec::new();
-    file.take(MAX_MOTOR_FILE_BYTES + 1)
+    file.take(limit + 1)
         .read_to_end(&mut bytes)
         .map_err(io_err)?;
-    if bytes.len() as u64 > MAX_MOTOR_FILE_BYTES {
-        return Err(Error::TooLarge {
-            path: path.into(),
-            limit: MAX_MOTOR_FILE_BYTES,
-        });
+    if bytes.len() as u64 > limit {
+        return Err(too_large());
     }
     Ok(bytes)
 }

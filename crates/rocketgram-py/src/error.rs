@@ -246,6 +246,21 @@ fn core_parts(e: &rocketgram_core::Error) -> (Class, Option<&'static str>) {
         | E::TooStiff { .. } => (Class::Integration, None),
         // Turned back into the KeyboardInterrupt that caused it by the interruptible calls.
         E::Cancelled => (Class::Base, None),
+        E::Calibration(c) => {
+            use rocketgram_core::calibrate::CalibrationError as C;
+            match c {
+                C::AboveVacuumApogee { .. } | C::BelowLargestK { .. } => {
+                    (Class::InvalidValue, Some("apogee"))
+                }
+                C::NoApex { .. } => (Class::InvalidValue, Some("mass")),
+                C::LengthMismatch { .. }
+                | C::InvalidSample { .. }
+                | C::LogSize { .. }
+                | C::NoClimb { .. }
+                | C::TooFewCoastSamples { .. } => (Class::InvalidValue, Some("log")),
+                C::FitFailed { .. } => (Class::Integration, None),
+            }
+        }
     }
 }
 
@@ -282,6 +297,12 @@ fn python_hint(e: &rocketgram_io::Error) -> &'static str {
         E::MotorLookup(L::Ambiguous { hint, .. }) if hint.names_manufacturer() => {
             " (manufacturer=...)"
         }
+        E::LogUnitMissing { quantity, .. } => match quantity {
+            rocketgram_io::altimeter_log::LogQuantity::Time => " (log_time_unit=\"s\" or \"ms\")",
+            rocketgram_io::altimeter_log::LogQuantity::Altitude => {
+                " (log_altitude_unit=\"ft\" or \"m\")"
+            }
+        },
         _ => "",
     }
 }
@@ -418,6 +439,23 @@ impl PyRocketgramError {
                         "parameter",
                         "manufacturer".into_pyobject(py)?.into_any().unbind(),
                     ));
+                    (Class::InvalidValue, Args::Message(message))
+                }
+                IoE::LogUnitMissing {
+                    path,
+                    line,
+                    quantity,
+                    ..
+                } => {
+                    let parameter = match quantity {
+                        rocketgram_io::altimeter_log::LogQuantity::Time => "log_time_unit",
+                        rocketgram_io::altimeter_log::LogQuantity::Altitude => "log_altitude_unit",
+                    };
+                    attrs.push((
+                        "parameter",
+                        parameter.into_pyobject(py)?.into_any().unbind(),
+                    ));
+                    attrs.extend(catalog_attrs(py, path, *line)?);
                     (Class::InvalidValue, Args::Message(message))
                 }
                 IoE::Input {

@@ -42,7 +42,8 @@ pub enum Given {
 }
 
 impl Given {
-    fn si(
+    /// The value in SI units: a number as it is, text parsed with `parse`.
+    pub(crate) fn si(
         &self,
         parameter: &'static str,
         parse: fn(&str) -> std::result::Result<f64, String>,

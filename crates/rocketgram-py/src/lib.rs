@@ -7,6 +7,7 @@
 
 mod arrays;
 mod batch;
+mod calibrate;
 mod cli;
 mod config;
 mod error;
@@ -26,6 +27,8 @@ use pyo3::prelude::*;
 mod _core {
     #[pymodule_export]
     use super::batch::{PyBatchReport, write_nomograms};
+    #[pymodule_export]
+    use super::calibrate::{PyCalibration, calibrate};
     #[pymodule_export]
     use super::cli::cli_main;
     #[pymodule_export]

@@ -73,21 +73,27 @@ fn mass_amount(s: &str) -> Result<units::Amount, String> {
     units::amount(s, units::mass_kg)
 }
 
-/// The motor from `--motor-file` (with the parser's warnings about the file) or the catalogue.
-fn motor_of(
-    args: &FlightArgs,
+/// The motor from `--motor-file` (with the parser's warnings about the file, also printed on
+/// stderr: the flight uses the file as it was accepted, so the user must see what was changed
+/// or looks wrong) or the catalogue (`--motor`, `--manufacturer`); `flight` and `calibrate`.
+pub(crate) fn motor_of(
+    motor: Option<&str>,
+    manufacturer: Option<&str>,
+    motor_file: Option<&Path>,
     catalog_dir: Option<&Path>,
 ) -> anyhow::Result<(Motor, Vec<Warning>)> {
-    if let Some(path) = &args.motor_file {
+    if let Some(path) = motor_file {
         let file = rocketgram_io::read_motor_file(path)?;
         let name = file.name.clone();
         let manufacturer = file.manufacturer.clone();
         let warnings = file.warnings.clone();
+        for w in &warnings {
+            eprintln!("warning: {}: {}", path.display(), w.message);
+        }
         return Ok((file.to_motor(&name, &manufacturer), warnings));
     }
-    let name = args.motor.as_deref().unwrap_or_default();
     let cat = catalog::open(catalog_dir)?;
-    let found = cat.find_in(name, args.manufacturer.as_deref());
+    let found = cat.find_in(motor.unwrap_or_default(), manufacturer);
     Ok((found?.to_motor(), Vec::new()))
 }
 
@@ -107,8 +113,9 @@ struct Report<'a> {
     warnings: &'a [Warning],
 }
 
+/// The motor's numbers in `--json` (`flight`, `calibrate`).
 #[derive(Debug, Serialize)]
-struct MotorSummary<'a> {
+pub(crate) struct MotorSummary<'a> {
     designation: &'a str,
     manufacturer: &'a str,
     total_impulse_ns: f64,
@@ -118,6 +125,22 @@ struct MotorSummary<'a> {
     loaded_mass_kg: f64,
     delays_s: &'a [f64],
     plugged: bool,
+}
+
+impl<'a> MotorSummary<'a> {
+    pub(crate) fn of(motor: &'a Motor) -> Self {
+        Self {
+            designation: &motor.designation,
+            manufacturer: &motor.manufacturer,
+            total_impulse_ns: motor.curve.total_impulse_ns(),
+            average_thrust_n: motor.curve.average_thrust_n(),
+            burn_time_s: motor.curve.burn_time_s(),
+            propellant_mass_kg: motor.propellant_mass_kg,
+            loaded_mass_kg: motor.loaded_mass_kg,
+            delays_s: &motor.delays.seconds,
+            plugged: motor.delays.plugged,
+        }
+    }
 }
 
 /// Runs `rocketgram flight`.
@@ -130,14 +153,12 @@ pub fn run(
     catalog_dir: Option<&Path>,
     out: &mut dyn Write,
 ) -> anyhow::Result<Exit> {
-    let (motor, warnings) = motor_of(args, catalog_dir)?;
-    // The parser's doubts about a motor file, on stderr (and in `--json`): the flight uses
-    // the file as it was accepted, so the user must see what was changed or looks wrong.
-    if let Some(path) = &args.motor_file {
-        for w in &warnings {
-            eprintln!("warning: {}: {}", path.display(), w.message);
-        }
-    }
+    let (motor, warnings) = motor_of(
+        args.motor.as_deref(),
+        args.manufacturer.as_deref(),
+        args.motor_file.as_deref(),
+        catalog_dir,
+    )?;
     let (site, mut config) = args.setup.site_and_config();
     let model = config.model;
     let table = args
@@ -166,17 +187,7 @@ pub fn run(
     let range = uncertainty_range(args, &prepared, &rocket, &flight)?;
     if args.json {
         let report = Report {
-            motor: MotorSummary {
-                designation: &motor.designation,
-                manufacturer: &motor.manufacturer,
-                total_impulse_ns: motor.curve.total_impulse_ns(),
-                average_thrust_n: motor.curve.average_thrust_n(),
-                burn_time_s: motor.curve.burn_time_s(),
-                propellant_mass_kg: motor.propellant_mass_kg,
-                loaded_mass_kg: motor.loaded_mass_kg,
-                delays_s: &motor.delays.seconds,
-                plugged: motor.delays.plugged,
-            },
+            motor: MotorSummary::of(&motor),
             model: model.name(),
             site_altitude_m: site.altitude_m,
             site_density_kg_m3: prepared.site_density_kg_m3(),
@@ -275,15 +286,8 @@ fn fixed(x: f64, decimals: usize) -> String {
     }
 }
 
-fn print_text(
-    out: &mut dyn Write,
-    motor: &Motor,
-    drag_text: &str,
-    prepared: &FlightModel,
-    site: &LaunchSite,
-    flight: &Flight,
-) -> std::io::Result<()> {
-    let a = &flight.apex;
+/// The motor's line of the text output (`flight`, `calibrate`).
+pub(crate) fn print_motor(out: &mut dyn Write, motor: &Motor) -> std::io::Result<()> {
     let c = &motor.curve;
     writeln!(
         out,
@@ -295,7 +299,19 @@ fn print_text(
         c.burn_time_s(),
         motor.propellant_mass_kg * 1e3,
         motor.loaded_mass_kg * 1e3
-    )?;
+    )
+}
+
+fn print_text(
+    out: &mut dyn Write,
+    motor: &Motor,
+    drag_text: &str,
+    prepared: &FlightModel,
+    site: &LaunchSite,
+    flight: &Flight,
+) -> std::io::Result<()> {
+    let a = &flight.apex;
+    print_motor(out, motor)?;
     writeln!(
         out,
         "rocket: liftoff mass {} kg, K = {} kg/m ({drag_text}); site {:.0} m, rho {:.4} kg/m^3; model {}",

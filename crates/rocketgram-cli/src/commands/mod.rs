@@ -1,5 +1,6 @@
 //! One module per command.
 
+pub mod calibrate;
 pub mod catalog;
 pub mod draw;
 pub mod fetch;

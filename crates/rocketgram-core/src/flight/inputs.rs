@@ -66,6 +66,14 @@ pub fn drag_parameter_kg_m(density_kg_m3: f64, diameter_m: f64, cd: f64) -> f64 
     density_kg_m3 * std::f64::consts::PI * diameter_m * diameter_m / 4.0 * cd
 }
 
+/// The drag coefficient `Cd = K / (rho pi d^2 / 4)` of a body of diameter `d` with drag
+/// parameter `K` (kg/m): the inverse of [`drag_parameter_kg_m`] (calibration turns a fitted `K`
+/// into the `Cd` that `flight` and `guide` take).
+#[must_use]
+pub fn drag_coefficient(density_kg_m3: f64, diameter_m: f64, k_kg_m: f64) -> f64 {
+    k_kg_m / drag_parameter_kg_m(density_kg_m3, diameter_m, 1.0)
+}
+
 /// The lightest rocket of a chart's default mass axis, as a multiple of the loaded motor's mass
 /// (`nomogram::default_ranges`); the burn steps are spread for it ([`Steps::burn_min`]).
 pub const LIGHTEST_CHART_ROCKET: f64 = 1.2;

@@ -35,7 +35,7 @@ mod rk4;
 
 pub use inputs::{
     Drag, DragShape, FlightConfig, LIGHTEST_CHART_ROCKET, LaunchSite, MAX_CREDIBLE_MACH,
-    MIN_THRUST_TO_WEIGHT, Model, Rocket, Steps, drag_parameter_kg_m,
+    MIN_THRUST_TO_WEIGHT, Model, Rocket, Steps, drag_coefficient, drag_parameter_kg_m,
 };
 pub use model::{BATCH_LANES, FlightModel, simulate};
 pub use outputs::{Apex, Flight, FlightStatus, FlightWarning, Sample};

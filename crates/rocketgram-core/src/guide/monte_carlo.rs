@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::flight::{Drag, FlightConfig, FlightModel, FlightStatus, LaunchSite};
-use crate::motor::{Motor, ThrustCurve};
+use crate::motor::Motor;
 use crate::rocket::RocketDescription;
 
 /// Total-impulse uncertainty when none is given and the motor's data files do not spread more.
@@ -286,14 +286,6 @@ impl MonteCarloRun<'_> {
             })
             .collect();
         let config = self.rocket.flight_config(self.config);
-        let points: Vec<(f64, f64)> = self
-            .motor
-            .curve
-            .times_s()
-            .iter()
-            .copied()
-            .zip(self.motor.curve.thrusts_n().iter().copied())
-            .collect();
         // Grouped by temperature so that each level's density table is built once.
         let mut order: Vec<usize> = (0..draws.len()).collect();
         order.sort_by_key(|&i| draws[i].level);
@@ -302,14 +294,7 @@ impl MonteCarloRun<'_> {
             .map(|&i| {
                 let d = draws[i];
                 let run = || -> Result<Flown> {
-                    let scaled: Vec<(f64, f64)> = points
-                        .iter()
-                        .map(|&(t, f)| (t, f * d.impulse_scale))
-                        .collect();
-                    let motor = Motor {
-                        curve: ThrustCurve::new(&scaled)?,
-                        ..self.motor.clone()
-                    };
+                    let motor = self.motor.with_thrust_scaled(d.impulse_scale)?;
                     let site = LaunchSite {
                         temperature_offset_k: offset_of(d.level),
                         ..*self.site

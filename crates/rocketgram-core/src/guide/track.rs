@@ -12,7 +12,7 @@
 use crate::flight::Sample;
 
 /// Cubic Hermite interpolant on `[0, dt]` of a value `y` with slope `dy` at both ends, at `tau`.
-fn hermite(y0: f64, dy0: f64, y1: f64, dy1: f64, dt: f64, tau: f64) -> f64 {
+pub(crate) fn hermite(y0: f64, dy0: f64, y1: f64, dy1: f64, dt: f64, tau: f64) -> f64 {
     let s = tau / dt;
     let s2 = s * s;
     let s3 = s2 * s;
