@@ -52,6 +52,7 @@ __all__ = [
     "Surfaces",
     "Trajectory",
     "__version__",
+    "calibrate",
     "cli_main",
     "flight",
     "flights",
@@ -364,7 +365,6 @@ def calibrate(
     steps: int | None = None,
     segment_steps: int | None = None,
 ) -> Calibration: ...
-
 def flight(
     motor: Motor,
     *,

@@ -169,10 +169,8 @@ pub(crate) fn barometric_log(
     let apex = solve(problem).unwrap();
     let fine_dt = 0.005;
     let end = apex.t_s + 0.6;
-    let fine: Vec<f64> = (0..)
-        .map(|i| f64::from(i) * fine_dt)
-        .take_while(|&t| t <= end)
-        .collect();
+    let steps = (end / fine_dt).floor() as u32;
+    let fine: Vec<f64> = (0..=steps).map(|i| f64::from(i) * fine_dt).collect();
     let states = states_at(problem, &fine).unwrap();
     let detect = fine[states.iter().position(|s| s.0 > 3.0).unwrap()];
     let lag = 0.03;

@@ -77,7 +77,7 @@ def test_log_fit_recovers_the_cd(h128w: rocketgram.Motor, tmp_path: Path) -> Non
         assert np.sqrt(np.mean(residual**2)) == pytest.approx(c.rms_m, rel=1e-12)
     # The same log as a file in feet without a unit in the header: the unit is an argument.
     path = tmp_path / "log.csv"
-    rows = "\n".join(f"{t:.3},{h / FOOT:.0f}" for t, h in zip(times, heights, strict=True))
+    rows = "\n".join(f"{t:.3f},{h / FOOT:.0f}" for t, h in zip(times, heights, strict=True))
     path.write_text("time,alt\n" + rows + "\n")
     with pytest.raises(rocketgram.InvalidValueError) as info:
         rocketgram.calibrate(h128w, mass=1.45, log=path)

@@ -301,36 +301,43 @@ pub fn parse_altimeter_log(text: &str, path: &Path, format: &LogFormat) -> Resul
         .map(|(_, l)| split_cells(l).iter().map(|c| clean(c)).collect())
         .unwrap_or_default();
     let header_line = header.map(|(n, _)| n);
-    let named = |given: &Option<String>, found: Option<usize>, what: &str| -> Result<usize> {
-        match given {
-            Some(g) => header_cells
-                .iter()
-                .position(|c| c.eq_ignore_ascii_case(g.trim()))
-                .ok_or_else(|| {
+    // The column `given` by name, else the one found in the header, else (no header) `bare`.
+    let named =
+        |given: &Option<String>, found: Option<usize>, what: &str, bare: usize| -> Result<usize> {
+            match given {
+                Some(g) => header_cells
+                    .iter()
+                    .position(|c| c.eq_ignore_ascii_case(g.trim()))
+                    .ok_or_else(|| {
+                        input(
+                            header_line,
+                            Some(g),
+                            format!(
+                                "no {what} column `{g}` in the header; it has: {}",
+                                header_cells.join(", ")
+                            ),
+                        )
+                    }),
+                None if header.is_none() => Ok(bare),
+                None => found.ok_or_else(|| {
                     input(
                         header_line,
-                        Some(g),
+                        None,
                         format!(
-                            "no {what} column `{g}` in the header; it has: {}",
+                            "no {what} column in the header (it has: {}); name it",
                             header_cells.join(", ")
                         ),
                     )
                 }),
-            None if header.is_none() => Ok(if what == "time" { 0 } else { 1 }),
-            None => found.ok_or_else(|| {
-                input(
-                    header_line,
-                    None,
-                    format!(
-                        "no {what} column in the header (it has: {}); name it",
-                        header_cells.join(", ")
-                    ),
-                )
-            }),
-        }
-    };
-    let it = named(&format.time_column, time_index(&names), "time")?;
-    let ia = named(&format.altitude_column, altitude_index(&names), "altitude")?;
+            }
+        };
+    let it = named(&format.time_column, time_index(&names), "time", 0)?;
+    let ia = named(
+        &format.altitude_column,
+        altitude_index(&names),
+        "altitude",
+        1,
+    )?;
     if it == ia {
         return Err(input(
             header_line,

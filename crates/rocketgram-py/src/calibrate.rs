@@ -25,6 +25,11 @@ pub enum LogGiven {
     Path(PathBuf),
 }
 
+/// One quantity of the fitted samples as an array.
+fn column(py: Python<'_>, residuals: &[Residual], f: fn(&Residual) -> f64) -> Py<PyArray1<f64>> {
+    vector(py, &residuals.iter().map(f).collect::<Vec<_>>()).unbind()
+}
+
 /// The result of :func:`rocketgram.calibrate`.
 #[pyclass(module = "rocketgram._core", name = "Calibration", frozen, get_all)]
 pub struct PyCalibration {
@@ -75,39 +80,16 @@ pub struct PyCalibration {
     iterations: Option<u32>,
     /// First and last log time of the fitted coast window, s (log only).
     window_s: Option<(f64, f64)>,
-    residuals: Vec<Residual>,
+    /// Log times of the fitted samples, s (empty for an apogee match).
+    fit_t_s: Py<PyArray1<f64>>,
+    /// Logged heights of the fitted samples, m.
+    fit_observed_m: Py<PyArray1<f64>>,
+    /// The fitted model's heights at those samples, m.
+    fit_model_m: Py<PyArray1<f64>>,
 }
 
 #[pymethods]
 impl PyCalibration {
-    /// Log times of the fitted samples, s (empty for an apogee match).
-    #[getter]
-    fn fit_t_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector(
-            py,
-            &self.residuals.iter().map(|r| r.time_s).collect::<Vec<_>>(),
-        )
-    }
-    /// Logged heights of the fitted samples, m.
-    #[getter]
-    fn fit_observed_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector(
-            py,
-            &self
-                .residuals
-                .iter()
-                .map(|r| r.observed_m)
-                .collect::<Vec<_>>(),
-        )
-    }
-    /// The fitted model's heights at those samples, m.
-    #[getter]
-    fn fit_model_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        vector(
-            py,
-            &self.residuals.iter().map(|r| r.model_m).collect::<Vec<_>>(),
-        )
-    }
     fn __repr__(&self) -> String {
         let cd = self.cd.map_or_else(String::new, |c| format!(", cd={c:.4}"));
         format!(
@@ -215,7 +197,9 @@ pub fn calibrate(
         rms_m: None,
         iterations: None,
         window_s: None,
-        residuals: Vec::new(),
+        fit_t_s: vector(py, &[]).unbind(),
+        fit_observed_m: vector(py, &[]).unbind(),
+        fit_model_m: vector(py, &[]).unbind(),
     };
     match (apogee, log) {
         (Some(a), None) => {
@@ -291,7 +275,9 @@ pub fn calibrate(
                 rms_m: Some(fit.rms_m),
                 iterations: Some(fit.iterations),
                 window_s: Some(fit.window_s),
-                residuals: fit.residuals,
+                fit_t_s: column(py, &fit.residuals, |r| r.time_s),
+                fit_observed_m: column(py, &fit.residuals, |r| r.observed_m),
+                fit_model_m: column(py, &fit.residuals, |r| r.model_m),
                 ..base("log")
             })
         }
