@@ -262,7 +262,8 @@ fn log_fit_recovers_k_within_its_uncertainty() {
 }
 
 /// With a thrust scale fitted: a log of the motor delivering 6 % more than its data file
-/// gives the scale and `K` back within 3 sigma of each.
+/// gives the scale and `K` back within 3 sigma of each; without it the fit is far off and its
+/// residuals show it.
 #[test]
 fn log_fit_recovers_a_thrust_scale() {
     let config = FlightConfig::default();
@@ -294,8 +295,8 @@ fn log_fit_recovers_a_thrust_scale() {
             (e.value - k).abs() < 3.0 * e.sigma,
             "seed {seed}: {e:?} vs {k}"
         );
-        // Without the scale the same log asks more drag than there was... or cannot be
-        // reached: the motor's own impulse is too little for the log's apogee.
+        // Without the scale the nominal motor needs less drag to reach the log's apogee (39 %
+        // less here) and cannot follow its coast: the residuals say so.
         let plain = calibrate_log(
             &motor,
             &site,
@@ -304,14 +305,20 @@ fn log_fit_recovers_a_thrust_scale() {
             (&times, &heights),
             LogFitOptions::default(),
             None,
+        )
+        .unwrap();
+        assert!(plain.k_site_kg_m.value < 0.8 * k, "{:?}", plain.k_site_kg_m);
+        assert!(
+            plain.rms_m > 2.0 * fit.rms_m,
+            "{} vs {}",
+            plain.rms_m,
+            fit.rms_m
         );
-        if let Ok(p) = plain {
-            assert!(p.k_site_kg_m.value < k, "{:?}", p.k_site_kg_m);
-        }
     }
 }
 
-/// A log the fit cannot use: too few coast samples (0.5 Hz), one that never climbs.
+/// A log the fit cannot use: too few coast samples (0.5 Hz), one that never climbs, one above
+/// sea level.
 #[test]
 fn log_fit_refuses_what_it_cannot_fit() {
     let config = FlightConfig::default();
@@ -333,6 +340,25 @@ fn log_fit_refuses_what_it_cannot_fit() {
         matches!(e, Error::Calibration(CalibrationError::NoClimb { .. })),
         "{e}"
     );
+    // Heights above sea level (a site at 1400 m): refused, saying why.
+    let (log_t, log_h, _) =
+        barometric_log(&RefProblem::of(&motor, 1.45, 1.5e-3, 0.0, &config), 3, 0.7);
+    let above_sea: Vec<f64> = log_h.iter().map(|h| h + 1400.0).collect();
+    let e = calibrate_log(
+        &motor,
+        &site,
+        &config,
+        1.45,
+        (&log_t, &above_sea),
+        LogFitOptions::default(),
+        None,
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, Error::Calibration(CalibrationError::NotFromThePad { lowest_m, .. }) if lowest_m > 1390.0),
+        "{e}"
+    );
+    assert!(e.to_string().contains("above sea level"), "{e}");
     let model = FlightModel::new(&motor, &site, &config).unwrap();
     let k = drag_parameter_kg_m(model.site_density_kg_m3(), 0.054, 0.52);
     let problem = RefProblem::of(&motor, 1.45, k, 0.0, &config);

@@ -64,7 +64,7 @@ def test_every_subcommand_has_the_same_help_everywhere() -> None:
     assert {p.returncode for p in top.values()} == {0}
     assert top["script"].stdout == top["binary"].stdout == top["module"].stdout
     names = subcommands(top["binary"].stdout)
-    assert names == ["catalog", "flight", "guide", "nomograms", "render", "site"]
+    assert names == ["catalog", "flight", "calibrate", "guide", "nomograms", "render", "site"]
     nested = subcommands(run_all("catalog", "--help")["binary"].stdout)
     assert nested == ["list", "show", "check", "fetch"]
     for args in [[n] for n in names] + [["catalog", n] for n in nested] + [["--version"]]:

@@ -59,6 +59,15 @@ pub const MIN_COAST_SAMPLES: usize = 8;
 /// and a barometric sensor's settling after the burn are not in the model.
 pub const BURNOUT_GUARD_S: f64 = 0.25;
 
+/// A log must come down to within this height of the pad before its apogee, m, or within
+/// [`NEAR_PAD_FRACTION`] of its apogee if that is more (a log that starts at launch detection
+/// starts a few metres up; one above sea level or cut in flight does not):
+/// [`CalibrationError::NotFromThePad`].
+pub const NEAR_PAD_M: f64 = 30.0;
+
+/// See [`NEAR_PAD_M`].
+pub const NEAR_PAD_FRACTION: f64 = 0.1;
+
 /// Thrust scales the fit may try: a motor delivering a quarter or four times its data file's
 /// impulse is another motor.
 pub const THRUST_SCALE_RANGE: (f64, f64) = (0.25, 4.0);
@@ -159,6 +168,21 @@ pub enum CalibrationError {
     )]
     NoClimb {
         /// The highest height of the log, m.
+        highest_m: f64,
+    },
+    /// The log does not start near the pad: its heights are above sea level, or it starts in
+    /// flight.
+    #[error(
+        "the log's lowest height before its apogee is {} m (its highest {} m): heights must be \
+         above the pad, as altimeters log them; is this the altitude above sea level (choose \
+         the height above the pad), or a log that starts in flight?",
+        Num(*lowest_m),
+        Num(*highest_m)
+    )]
+    NotFromThePad {
+        /// The lowest height up to the highest sample, m.
+        lowest_m: f64,
+        /// The highest, m.
         highest_m: f64,
     },
     /// Too few samples between burnout and the apex.
@@ -285,8 +309,10 @@ pub struct LogCalibration {
     pub k_thrust_correlation: Option<f64>,
     /// The density that converts between `K` and `Cd`, kg/m^3.
     pub site_density_kg_m3: f64,
-    /// The log's highest sample: `(t, h)`, s and m.
-    pub observed_apogee: (f64, f64),
+    /// The log's highest height, m above the pad.
+    pub observed_apogee_m: f64,
+    /// Its log time, s.
+    pub observed_apogee_time_s: f64,
     /// First and last log time of the fitted window, s.
     pub window_s: (f64, f64),
     /// Root mean square of the residuals, m.
@@ -763,7 +789,9 @@ fn levenberg_marquardt(
 /// the log and, with [`LogFitOptions::fit_thrust`], a thrust scale (the curve times `s`,
 /// masses kept).
 ///
-/// - **Heights** are above the pad, as altimeters log them (zeroed at the pad).
+/// - **Heights** are above the pad, as altimeters log them (zeroed at the pad); a log whose
+///   lowest height before its apogee is above [`NEAR_PAD_M`] and a tenth of the apogee is
+///   refused ([`CalibrationError::NotFromThePad`]).
 /// - **Time origin.** An altimeter's `t = 0` is its launch detection (some log the pad before
 ///   it at negative times), not ignition, so the offset `tau` (engine time = log time +
 ///   `tau`) is a parameter of the fit. It starts where the log and the engine's flight first
@@ -782,7 +810,7 @@ fn levenberg_marquardt(
 ///
 /// # Errors
 /// [`validate_log`]'s errors; [`CalibrationError::NoClimb`],
-/// [`CalibrationError::TooFewCoastSamples`], [`CalibrationError::FitFailed`];
+/// [`CalibrationError::NotFromThePad`], [`CalibrationError::TooFewCoastSamples`], [`CalibrationError::FitFailed`];
 /// [`calibrate_apogee`]'s errors for the starting `K` (the log's apogee above the vacuum
 /// apogee without a thrust scale); invalid mass, diameter, motor or settings.
 pub fn calibrate_log(
@@ -803,6 +831,17 @@ pub fn calibrate_log(
     let top = heights_m[i_top];
     if top <= 0.0 {
         return Err(CalibrationError::NoClimb { highest_m: top }.into());
+    }
+    let lowest = heights_m[..=i_top]
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    if lowest > NEAR_PAD_M.max(NEAR_PAD_FRACTION * top) {
+        return Err(CalibrationError::NotFromThePad {
+            lowest_m: lowest,
+            highest_m: top,
+        }
+        .into());
     }
     let model = LogModel {
         motor,
@@ -915,11 +954,18 @@ pub fn calibrate_log(
             value: p.offset,
             sigma: sigma(cols - 1),
         },
-        k_thrust_correlation: options
-            .fit_thrust
-            .then(|| cov[(0, 1)] / (sigma(0) * sigma(1))),
+        // 0 where a sigma is 0 (a log the model fits exactly): never NaN.
+        k_thrust_correlation: options.fit_thrust.then(|| {
+            let scale = sigma(0) * sigma(1);
+            if scale > 0.0 {
+                cov[(0, 1)] / scale
+            } else {
+                0.0
+            }
+        }),
         site_density_kg_m3: rho,
-        observed_apogee: (times_s[i_top], top),
+        observed_apogee_m: top,
+        observed_apogee_time_s: times_s[i_top],
         window_s: (window.times[0], window.times[n - 1]),
         rms_m: (rss / n as f64).sqrt(),
         iterations: solved.iterations,

@@ -268,7 +268,7 @@ pub fn calibrate(
                 thrust_scale_sigma: fit.thrust_scale.map(|s| s.sigma),
                 time_offset_s: Some(fit.time_offset_s.value),
                 time_offset_sigma_s: Some(fit.time_offset_s.sigma),
-                observed_apogee_m: fit.observed_apogee.1,
+                observed_apogee_m: fit.observed_apogee_m,
                 apogee_m: a.h_s,
                 apex_time_s: a.t_s,
                 ideal_delay_s: fit.flight.ideal_delay_s,

@@ -257,6 +257,7 @@ fn core_parts(e: &rocketgram_core::Error) -> (Class, Option<&'static str>) {
                 | C::InvalidSample { .. }
                 | C::LogSize { .. }
                 | C::NoClimb { .. }
+                | C::NotFromThePad { .. }
                 | C::TooFewCoastSamples { .. } => (Class::InvalidValue, Some("log")),
                 C::FitFailed { .. } => (Class::Integration, None),
             }

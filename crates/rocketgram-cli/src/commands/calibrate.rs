@@ -293,7 +293,7 @@ fn print_fit(
     fit: &LogCalibration,
     residuals: bool,
 ) -> std::io::Result<()> {
-    let (t_top, h_top) = fit.observed_apogee;
+    let (t_top, h_top) = (fit.observed_apogee_time_s, fit.observed_apogee_m);
     writeln!(out, "log {}: {}", log.path.display(), log.describe())?;
     writeln!(
         out,
@@ -339,9 +339,10 @@ fn print_fit(
     let o = fit.time_offset_s;
     writeln!(
         out,
-        "  time offset  = {} s (the log's t = 0 is {:.3} s after ignition)",
+        "  time offset  = {} s (the log's t = 0 is {:.3} s {} ignition)",
         plus_minus(o.value, o.sigma),
-        o.value
+        o.value.abs(),
+        if o.value < 0.0 { "before" } else { "after" }
     )?;
     let worst = fit
         .residuals
