@@ -493,7 +493,8 @@ fn log_headers_and_units() {
 }
 
 /// Bad rows: text in a number, a missing cell, time running backwards or standing still, too
-/// few samples; each names the file, the line and the column.
+/// few samples, a given unit that contradicts the header's; each names the file, the line and
+/// the column.
 #[test]
 fn log_bad_rows_are_named() {
     let good = |i: usize| format!("{i},{}", i * 3);
@@ -537,6 +538,16 @@ fn log_bad_rows_are_named() {
         e.to_string()
             .contains("has the unit `furlong`, which is not ft or m"),
         "{e}"
+    );
+    let contradicted = LogFormat {
+        altitude_unit: Some(HeightUnit::M),
+        ..LogFormat::default()
+    };
+    let ft = format!("Time (s),Altitude (ft)\n{}", rows(12, good));
+    assert_eq!(
+        parse(&ft, &contradicted).unwrap_err().to_string(),
+        "flight.csv:1: the header gives column `Altitude (ft)` the unit `ft`, but `m` was given: \
+         give no unit (the header's is used) or fix the header"
     );
     let e = parse("just words\nmore words\n", &LogFormat::default()).unwrap_err();
     assert!(e.to_string().contains("no data rows"), "{e}");

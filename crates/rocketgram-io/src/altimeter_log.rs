@@ -17,7 +17,8 @@
 //!   instead.
 //! - **Units.** From the header cell: `Time (s)`, `time_ms`, `Altitude (ft)`, `alt_m`,
 //!   `Height [m AGL]` (in brackets, or the last `_`/blank-separated word: `s`, `sec`, `ms`,
-//!   `m`, `meters`, `ft`, `feet`), or from [`LogFormat`] (which wins). A time column without a
+//!   `m`, `meters`, `ft`, `feet`), or from [`LogFormat`] (for a header that says none; one
+//!   that contradicts the header's is an error). A time column without a
 //!   unit is seconds unless its samples are more than [`MAX_SECONDS_SPACING`] apart (then it
 //!   is refused: Eggtimer's `T` counts milliseconds); an altitude column without a unit is
 //!   refused ([`Error::LogUnitMissing`]): feet and metres are equally common.
@@ -120,9 +121,10 @@ pub struct LogFormat {
     pub time_column: Option<String>,
     /// The altitude column's header name (case ignored).
     pub altitude_column: Option<String>,
-    /// The time unit (wins over the header's).
+    /// The time unit, for a header that names none (one that contradicts the header's is an
+    /// error).
     pub time_unit: Option<TimeUnit>,
-    /// The altitude unit (wins over the header's).
+    /// The altitude unit, as `time_unit`.
     pub altitude_unit: Option<HeightUnit>,
 }
 
@@ -356,9 +358,23 @@ pub fn parse_altimeter_log(text: &str, path: &Path, format: &LogFormat) -> Resul
     };
     let header_unit = |i: usize| names.get(i).and_then(|(_, u)| u.clone());
     let (time_name, alt_name) = (column_name(it), column_name(ia));
-    // Units: the caller's, else the header's; a unit word the header gives but that is not a
+    let contradicts = |column: &str, header: &str, given: &str| {
+        input(
+            header_line,
+            Some(column),
+            format!(
+                "the header gives column `{column}` the unit `{header}`, but `{given}` was \
+                 given: give no unit (the header's is used) or fix the header"
+            ),
+        )
+    };
+    // Units: the caller's, else the header's (a caller's unit that contradicts the header's is
+    // an error); a unit word the header gives but that is not a
     // unit of the quantity is an error naming it.
     let (time_unit, time_from) = match (format.time_unit, header_unit(it)) {
+        (Some(u), Some(w)) if TimeUnit::from_word(&w).is_some_and(|h| h != u) => {
+            return Err(contradicts(&time_name, &w, rocketgram_core::Named::name(u)));
+        }
         (Some(u), _) => (u, UnitSource::Given),
         (None, Some(w)) => match TimeUnit::from_word(&w) {
             Some(u) => (u, UnitSource::Header),
@@ -375,6 +391,9 @@ pub fn parse_altimeter_log(text: &str, path: &Path, format: &LogFormat) -> Resul
         (None, None) => (TimeUnit::S, UnitSource::Default),
     };
     let (alt_unit, alt_from) = match (format.altitude_unit, header_unit(ia)) {
+        (Some(u), Some(w)) if HeightUnit::from_word(&w).is_some_and(|h| h != u) => {
+            return Err(contradicts(&alt_name, &w, rocketgram_core::Named::name(u)));
+        }
         (Some(u), _) => (u, UnitSource::Given),
         (None, Some(w)) => match HeightUnit::from_word(&w) {
             Some(u) => (u, UnitSource::Header),
