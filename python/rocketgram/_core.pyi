@@ -23,6 +23,7 @@ __all__ = [
     "MAX_FLIGHTS",
     "BatchReport",
     "BestMass",
+    "Calibration",
     "Catalog",
     "CatalogError",
     "CdMargin",
@@ -54,6 +55,7 @@ __all__ = [
     "Surfaces",
     "Trajectory",
     "__version__",
+    "calibrate",
     "cli_main",
     "flight",
     "flights",
@@ -293,6 +295,80 @@ class FlightResult:
     @property
     def ideal_delay_range_s(self) -> tuple[float, float, _RangeMethod] | None: ...
 
+@final
+class Calibration:
+    @property
+    def designation(self) -> str: ...
+    @property
+    def model(self) -> _Model: ...
+    @property
+    def method(self) -> Literal["apogee", "log"]: ...
+    @property
+    def liftoff_mass_kg(self) -> float: ...
+    @property
+    def site_altitude_m(self) -> float: ...
+    @property
+    def site_density_kg_m3(self) -> float: ...
+    @property
+    def k_site_kg_m(self) -> float: ...
+    @property
+    def k_sigma_kg_m(self) -> float | None: ...
+    @property
+    def diameter_m(self) -> float | None: ...
+    @property
+    def cd(self) -> float | None: ...
+    @property
+    def cd_sigma(self) -> float | None: ...
+    @property
+    def thrust_scale(self) -> float | None: ...
+    @property
+    def thrust_scale_sigma(self) -> float | None: ...
+    @property
+    def time_offset_s(self) -> float | None: ...
+    @property
+    def time_offset_sigma_s(self) -> float | None: ...
+    @property
+    def observed_apogee_m(self) -> float: ...
+    @property
+    def vacuum_apogee_m(self) -> float | None: ...
+    @property
+    def apogee_m(self) -> float: ...
+    @property
+    def apex_time_s(self) -> float: ...
+    @property
+    def ideal_delay_s(self) -> float: ...
+    @property
+    def rms_m(self) -> float | None: ...
+    @property
+    def iterations(self) -> int | None: ...
+    @property
+    def window_s(self) -> tuple[float, float] | None: ...
+    @property
+    def fit_t_s(self) -> _Float1: ...
+    @property
+    def fit_observed_m(self) -> _Float1: ...
+    @property
+    def fit_model_m(self) -> _Float1: ...
+
+def calibrate(
+    motor: Motor,
+    *,
+    mass: float | str,
+    apogee: float | str | None = None,
+    log: _Path | tuple[Sequence[float] | _Float1, Sequence[float] | _Float1] | None = None,
+    diameter: float | str | None = None,
+    fit_thrust: bool = False,
+    log_time_unit: Literal["s", "ms"] | None = None,
+    log_altitude_unit: Literal["m", "ft"] | None = None,
+    site_altitude: float = 0.0,
+    model: _Model = ...,
+    temperature_offset: float = 0.0,
+    g0: float = ...,
+    gravity: _Gravity | None = None,
+    rho: float | None = None,
+    steps: int | None = None,
+    segment_steps: int | None = None,
+) -> Calibration: ...
 def flight(
     motor: Motor,
     *,

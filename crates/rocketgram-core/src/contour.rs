@@ -242,7 +242,8 @@ impl Marching<'_> {
 /// Regula falsi (Anderson–Björck variant) on `[a, b]` with `g(a)`, `g(b)` of opposite signs
 /// (or one of them 0): a root `x` with `|g(x)| <= tol`, or `None` when `g` is undefined at a
 /// trial point or 100 steps do not get there. The one bracketing root finder of the core: the
-/// tracer's support points and the ceiling's masses and drag ([`crate::ceiling`]).
+/// tracer's support points, the ceiling's masses and drag ([`crate::ceiling`]) and the
+/// calibrated drag ([`crate::calibrate`]).
 pub(crate) fn anderson_bjorck(
     g: &dyn Fn(f64) -> Option<f64>,
     a: f64,

@@ -28,12 +28,15 @@
 //! - [`ceiling`]: the safety limits of one motor under a waiver ceiling (the ceiling's line,
 //!   the lightest safe mass per `K`, a delay's band, a rocket's drag margin);
 //! - [`guide`]: one rocket on every motor that fits it, with statuses, the spread between data
-//!   files, exact uncertainty ranges and Monte Carlo bands.
+//!   files, exact uncertainty ranges and Monte Carlo bands;
+//! - [`calibrate`]: the `K` (and `Cd`) that reproduces a flight that happened, from its apogee
+//!   or by a least-squares fit to an altimeter log.
 #![warn(missing_docs)]
 #![deny(clippy::print_stdout, clippy::print_stderr)]
 
 pub mod atmosphere;
 pub mod axis;
+pub mod calibrate;
 pub mod ceiling;
 pub mod closed_form;
 pub mod contour;
