@@ -16,7 +16,7 @@ use rocketgram_io::altimeter_log::{
 use rocketgram_io::units::{Quantity, UnitSystem};
 use serde::Serialize;
 
-use super::flight::{MotorSummary, motor_of, print_motor};
+use super::flight::{MotorSource, MotorSummary, print_motor};
 use super::setup::{SetupArgs, named};
 use crate::host::Exit;
 use crate::units;
@@ -26,16 +26,9 @@ use crate::units;
 #[command(group(clap::ArgGroup::new("motor_source").required(true).args(["motor", "motor_file"])))]
 #[command(group(clap::ArgGroup::new("observed").required(true).args(["apogee", "log"])))]
 pub struct CalibrateArgs {
-    /// Motor flown, from the catalogue: designation (`H128W`), common name or start of a
-    /// designation
-    #[arg(long, value_name = "MOTOR")]
-    pub motor: Option<String>,
-    /// Manufacturer, to choose between motors of the same name
-    #[arg(long, value_name = "NAME", requires = "motor")]
-    pub manufacturer: Option<String>,
-    /// A motor data file (.eng or .rse) instead of a catalogue motor
-    #[arg(long, value_name = "FILE")]
-    pub motor_file: Option<PathBuf>,
+    /// The motor flown.
+    #[command(flatten)]
+    pub motor: MotorSource,
     /// Liftoff mass of the flight, motor loaded: `1.45kg`, `51oz` (bare number: kg)
     #[arg(long, value_name = "MASS", value_parser = units::mass_kg)]
     pub mass: f64,
@@ -119,12 +112,7 @@ pub fn run(
     catalog_dir: Option<&Path>,
     out: &mut dyn Write,
 ) -> anyhow::Result<Exit> {
-    let (motor, warnings) = motor_of(
-        args.motor.as_deref(),
-        args.manufacturer.as_deref(),
-        args.motor_file.as_deref(),
-        catalog_dir,
-    )?;
+    let (motor, warnings) = args.motor.load(catalog_dir)?;
     let (site, config) = args.setup.site_and_config();
     let model = FlightModel::new(&motor, &site, &config)?;
     let mut report = Report {

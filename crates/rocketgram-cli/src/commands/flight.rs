@@ -23,15 +23,9 @@ use crate::units;
 #[command(group(clap::ArgGroup::new("drag").required(true).args(["k", "diameter"])))]
 #[command(group(clap::ArgGroup::new("coefficient").args(["cd", "cd_table"])))]
 pub struct FlightArgs {
-    /// Motor from the catalogue: designation (`J350W`), common name or start of a designation
-    #[arg(long, value_name = "MOTOR")]
-    pub motor: Option<String>,
-    /// Manufacturer, to choose between motors of the same name
-    #[arg(long, value_name = "NAME", requires = "motor")]
-    pub manufacturer: Option<String>,
-    /// A motor data file (.eng or .rse) instead of a catalogue motor
-    #[arg(long, value_name = "FILE")]
-    pub motor_file: Option<PathBuf>,
+    /// The motor.
+    #[command(flatten)]
+    pub motor: MotorSource,
     /// Liftoff mass, motor loaded: `4.5kg`, `4500g`, `9.9lb`, `160oz` (bare number: kg)
     #[arg(long, value_name = "MASS", value_parser = units::mass_kg)]
     pub mass: f64,
@@ -73,10 +67,39 @@ fn mass_amount(s: &str) -> Result<units::Amount, String> {
     units::amount(s, units::mass_kg)
 }
 
-/// The motor from `--motor-file` (with the parser's warnings about the file, also printed on
-/// stderr: the flight uses the file as it was accepted, so the user must see what was changed
-/// or looks wrong) or the catalogue (`--motor`, `--manufacturer`); `flight` and `calibrate`.
-pub(crate) fn motor_of(
+/// The motor a one-rocket command flies (`flight`, `calibrate`): from the catalogue or a data
+/// file. The command requires one of `--motor` and `--motor-file` (its `motor_source` group).
+#[derive(Debug, Args)]
+pub struct MotorSource {
+    /// Motor from the catalogue: designation (`J350W`), common name or start of a designation
+    #[arg(long, value_name = "MOTOR")]
+    pub motor: Option<String>,
+    /// Manufacturer, to choose between motors of the same name
+    #[arg(long, value_name = "NAME", requires = "motor")]
+    pub manufacturer: Option<String>,
+    /// A motor data file (.eng or .rse) instead of a catalogue motor
+    #[arg(long, value_name = "FILE")]
+    pub motor_file: Option<PathBuf>,
+}
+
+impl MotorSource {
+    /// The motor from `--motor-file` (with the parser's warnings about the file, also printed
+    /// on stderr: the flight uses the file as it was accepted, so the user must see what was
+    /// changed or looks wrong) or the catalogue (`--motor`, `--manufacturer`).
+    ///
+    /// # Errors
+    /// A file that cannot be read or parsed; no catalogue; an unknown or ambiguous motor.
+    pub(crate) fn load(&self, catalog_dir: Option<&Path>) -> anyhow::Result<(Motor, Vec<Warning>)> {
+        motor_of(
+            self.motor.as_deref(),
+            self.manufacturer.as_deref(),
+            self.motor_file.as_deref(),
+            catalog_dir,
+        )
+    }
+}
+
+fn motor_of(
     motor: Option<&str>,
     manufacturer: Option<&str>,
     motor_file: Option<&Path>,
@@ -153,12 +176,7 @@ pub fn run(
     catalog_dir: Option<&Path>,
     out: &mut dyn Write,
 ) -> anyhow::Result<Exit> {
-    let (motor, warnings) = motor_of(
-        args.motor.as_deref(),
-        args.manufacturer.as_deref(),
-        args.motor_file.as_deref(),
-        catalog_dir,
-    )?;
+    let (motor, warnings) = args.motor.load(catalog_dir)?;
     let (site, mut config) = args.setup.site_and_config();
     let model = config.model;
     let table = args
