@@ -23,7 +23,7 @@ use std::cell::Cell;
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
-use crate::contour::anderson_bjorck;
+use crate::contour::bracketed_root;
 use crate::error::{Error, Num, Result};
 use crate::flight::{
     Drag, Flight, FlightConfig, FlightModel, FlightStatus, LaunchSite, Rocket, Sample,
@@ -242,7 +242,12 @@ pub enum FitProblem {
 impl std::fmt::Display for FitProblem {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(match self {
-            Self::NotConverged => "did not converge in 100 Levenberg-Marquardt iterations",
+            Self::NotConverged => {
+                return write!(
+                    f,
+                    "did not converge in {MAX_ITERATIONS} Levenberg-Marquardt iterations"
+                );
+            }
             Self::Singular => {
                 "cannot tell its parameters apart (J^T J is singular); fit fewer (no thrust \
                  scale), or give a log with more of the coast"
@@ -408,12 +413,7 @@ fn k_for_apogee(model: &FlightModel, m: f64, apogee_m: f64) -> Result<(f64, f64,
     // A flight that stops climbing before burnout counts as apogee 0: below any target.
     let height = |k: f64| -> Result<f64> {
         flights.set(flights.get() + 1);
-        let a = model.apex(m, k)?;
-        Ok(if a.status == FlightStatus::Apex {
-            a.h_s
-        } else {
-            0.0
-        })
+        Ok(model.apex(m, k)?.apogee_or_zero())
     };
     let tol = APOGEE_TOLERANCE * apogee_m;
     if vacuum.h_s - apogee_m <= tol {
@@ -440,22 +440,16 @@ fn k_for_apogee(model: &FlightModel, m: f64, apogee_m: f64) -> Result<(f64, f64,
     if g_hi.abs() <= tol {
         return Ok((k_hi, vacuum.h_s, flights.get()));
     }
-    let failure: Cell<Option<Error>> = Cell::new(None);
-    let g = |k: f64| match height(k) {
-        Ok(h) => Some(h - apogee_m),
-        Err(e) => {
-            failure.set(Some(e));
-            None
-        }
-    };
-    match anderson_bjorck(&g, k_lo, k_hi, g_lo, g_hi, tol) {
-        Some(k) => Ok((k, vacuum.h_s, flights.get())),
-        None => Err(failure
-            .take()
-            .unwrap_or(Error::Calibration(CalibrationError::FitFailed {
-                reason: FitProblem::NotConverged,
-            }))),
-    }
+    let g = |k: f64| Ok(height(k)? - apogee_m);
+    let k = bracketed_root(
+        "K",
+        "apogee = the observed apogee",
+        &g,
+        (k_lo, g_lo),
+        (k_hi, g_hi),
+        tol,
+    )?;
+    Ok((k, vacuum.h_s, flights.get()))
 }
 
 /// Height and velocity of a sampled trajectory at engine time `t`: the cubic Hermite

@@ -30,12 +30,10 @@
 //!
 //! Checked against single engine flights on both sides of every edge (`tests/it/ceiling.rs`).
 
-use std::cell::RefCell;
-
 use serde::{Deserialize, Serialize};
 
 use crate::axis::Axis;
-use crate::contour::{TraceOptions, anderson_bjorck};
+use crate::contour::{TraceOptions, bracketed_root};
 use crate::error::{Error, Result};
 use crate::flight::{Drag, FlightModel, FlightStatus, Rocket};
 use crate::motor::Motor;
@@ -54,8 +52,8 @@ pub const MAX_TABLE_ROWS: usize = 100;
 /// Rows of the table by `K` when none are given: equally spaced on the chart's `K` axis.
 pub const DEFAULT_TABLE_ROWS: usize = 8;
 
-/// The drag coefficients of a table by `Cd` at a body diameter: the `Cd` span of the chart's
-/// default `K` range ([`nomogram::default_ranges`]: 0.3 to 1.0).
+/// The drag coefficients of a table by `Cd` at a body diameter: the chart's default `Cd` span
+/// ([`nomogram::DEFAULT_CD_RANGE`]) in steps of 0.1 (test `table_cds_span_the_default_range`).
 pub const TABLE_CDS: [f64; 8] = [0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0];
 
 /// What to compute.
@@ -226,45 +224,6 @@ pub struct CeilingLimits {
     pub heaviest_liftoff_mass_kg: f64,
 }
 
-/// `h_S` of a rocket, 0 where it reaches no apex (as the surfaces store it: a rocket that does
-/// not fly does not go over).
-fn apogee_of(model: &FlightModel, m: f64, k: f64) -> Result<f64> {
-    let a = model.apex(m, k)?;
-    Ok(if a.status == FlightStatus::Apex {
-        a.h_s
-    } else {
-        0.0
-    })
-}
-
-/// A root of `f` in the bracket `(a, fa)`, `(b, fb)` to `|f| <= tol` ([`anderson_bjorck`]);
-/// the first error of `f` if it failed, else [`Error::SearchFailed`].
-fn root(
-    parameter: &'static str,
-    target: &'static str,
-    f: &dyn Fn(f64) -> Result<f64>,
-    (a, fa): (f64, f64),
-    (b, fb): (f64, f64),
-    tol: f64,
-) -> Result<f64> {
-    let failure = RefCell::new(None);
-    let g = |x: f64| match f(x) {
-        Ok(v) => Some(v),
-        Err(e) => {
-            failure.borrow_mut().get_or_insert(e);
-            None
-        }
-    };
-    anderson_bjorck(&g, a, b, fa, fb, tol).ok_or_else(|| {
-        failure.take().unwrap_or(Error::SearchFailed {
-            parameter,
-            target,
-            low: a.min(b),
-            high: a.max(b),
-        })
-    })
-}
-
 /// The windows of `masses` where `g <= 0` (`None`: outside), each edge between two defined
 /// values refined by `edge(a, b, g(a), g(b))`; an edge next to an undefined value stays at the
 /// defined grid point.
@@ -325,13 +284,12 @@ fn table(
         let mut coast = Vec::with_capacity(n);
         for a in row {
             let a = a.clone()?;
-            let flies = a.status == FlightStatus::Apex;
-            over.push(Some(if flies { a.h_s } else { 0.0 } - ceiling_m));
-            coast.push(flies.then(|| a.coast_time_s()));
+            over.push(Some(a.apogee_or_zero() - ceiling_m));
+            coast.push((a.status == FlightStatus::Apex).then(|| a.coast_time_s()));
         }
         let apogee_edge = |a: f64, b: f64, ga: f64, gb: f64| {
-            let f = |m: f64| Ok(apogee_of(model, m, k)? - ceiling_m);
-            root(
+            let f = |m: f64| Ok(model.apex(m, k)?.apogee_or_zero() - ceiling_m);
+            bracketed_root(
                 "liftoff mass",
                 "apogee = ceiling",
                 &f,
@@ -358,16 +316,8 @@ fn table(
                 let edge = |a: f64, b: f64, ga: f64, gb: f64| {
                     // A trial point that reaches no apex counts as coasting 0 s (the surfaces'
                     // convention); the chart's masses all lift off.
-                    let f = |m: f64| {
-                        let a = model.apex(m, k)?;
-                        let c = if a.status == FlightStatus::Apex {
-                            a.coast_time_s()
-                        } else {
-                            0.0
-                        };
-                        Ok((c - d).abs() - tol)
-                    };
-                    root(
+                    let f = |m: f64| Ok((model.apex(m, k)?.coast_time_or_zero() - d).abs() - tol);
+                    bracketed_root(
                         "liftoff mass",
                         "coast time = delay -/+ tolerance",
                         &f,
@@ -473,10 +423,11 @@ pub fn cd_margin(
         });
     }
     let h0 = a0.h_s;
-    let vacuum = apogee_of(model, m, 0.0)?;
-    let f = |k: f64| Ok(apogee_of(model, m, k)? - ceiling_m);
+    let vacuum = model.apex(m, 0.0)?.apogee_or_zero();
+    let f = |k: f64| Ok(model.apex(m, k)?.apogee_or_zero() - ceiling_m);
     let tol = REL_TOL * ceiling_m;
-    let search = |lo: (f64, f64), hi: (f64, f64)| root("K", "apogee = ceiling", &f, lo, hi, tol);
+    let search =
+        |lo: (f64, f64), hi: (f64, f64)| bracketed_root("K", "apogee = ceiling", &f, lo, hi, tol);
     let k_at_ceiling = if h0 > ceiling_m {
         // Over: grow K until the rocket is under, then search the last doubling.
         let mut lo = (k0, h0 - ceiling_m);
@@ -576,6 +527,15 @@ mod tests {
     use super::*;
 
     #[test]
+    fn table_cds_span_the_default_range() {
+        let (low, high) = nomogram::DEFAULT_CD_RANGE;
+        assert_eq!((TABLE_CDS[0], TABLE_CDS[TABLE_CDS.len() - 1]), (low, high));
+        for pair in TABLE_CDS.windows(2) {
+            assert!((pair[1] - pair[0] - 0.1).abs() < 1e-12, "{pair:?}");
+        }
+    }
+
+    #[test]
     fn options_are_validated() {
         assert_eq!(CeilingOptions::new(1500.0).validate(), Ok(()));
         let refused = |o: CeilingOptions| match o.validate() {
@@ -611,14 +571,16 @@ mod tests {
         let masses: Vec<f64> = (0..=10).map(|i| 0.5 * f64::from(i)).collect();
         let f = |m: f64| (m - 2.2) * (m - 4.3);
         let g: Vec<Option<f64>> = masses.iter().map(|&m| Some(f(m))).collect();
-        let edge = |a, b, ga, gb| root("m", "g = 0", &|m| Ok(f(m)), (a, ga), (b, gb), 1e-12);
+        let edge =
+            |a, b, ga, gb| bracketed_root("m", "g = 0", &|m| Ok(f(m)), (a, ga), (b, gb), 1e-12);
         let w = windows(&masses, &g, &edge).unwrap();
         assert_eq!(w.len(), 1);
         assert!((w[0].from_kg - 2.2).abs() < 1e-10, "{w:?}");
         assert!((w[0].to_kg - 4.3).abs() < 1e-10, "{w:?}");
         // Over in the middle: two windows reaching the ends; undefined points are outside.
         let g: Vec<Option<f64>> = masses.iter().map(|&m| Some(-f(m))).collect();
-        let edge = |a, b, ga, gb| root("m", "g = 0", &|m| Ok(-f(m)), (a, ga), (b, gb), 1e-12);
+        let edge =
+            |a, b, ga, gb| bracketed_root("m", "g = 0", &|m| Ok(-f(m)), (a, ga), (b, gb), 1e-12);
         let w = windows(&masses, &g, &edge).unwrap();
         assert_eq!(w.len(), 2);
         assert_eq!((w[0].from_kg, w[1].to_kg), (0.0, 5.0));

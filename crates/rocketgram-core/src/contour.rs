@@ -15,7 +15,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::spline::{Bezier, Point, bezier_spline};
 
 /// Values of a surface on a regular grid over the unit square.
@@ -239,11 +239,40 @@ impl Marching<'_> {
     }
 }
 
+/// [`anderson_bjorck`] on a fallible `f`: a root in the bracket `(a, fa)`, `(b, fb)` to
+/// `|f| <= tol`; the first error of `f` if it failed, else [`Error::SearchFailed`] naming the
+/// `parameter` searched, the `target` condition and the bracket.
+pub(crate) fn bracketed_root(
+    parameter: &'static str,
+    target: &'static str,
+    f: &dyn Fn(f64) -> Result<f64>,
+    (a, fa): (f64, f64),
+    (b, fb): (f64, f64),
+    tol: f64,
+) -> Result<f64> {
+    let failure = std::cell::RefCell::new(None);
+    let g = |x: f64| match f(x) {
+        Ok(v) => Some(v),
+        Err(e) => {
+            failure.borrow_mut().get_or_insert(e);
+            None
+        }
+    };
+    anderson_bjorck(&g, a, b, fa, fb, tol).ok_or_else(|| {
+        failure.take().unwrap_or(Error::SearchFailed {
+            parameter,
+            target,
+            low: a.min(b),
+            high: a.max(b),
+        })
+    })
+}
+
 /// Regula falsi (Anderson–Björck variant) on `[a, b]` with `g(a)`, `g(b)` of opposite signs
 /// (or one of them 0): a root `x` with `|g(x)| <= tol`, or `None` when `g` is undefined at a
 /// trial point or 100 steps do not get there. The one bracketing root finder of the core: the
-/// tracer's support points, the ceiling's masses and drag ([`crate::ceiling`]) and the
-/// calibrated drag ([`crate::calibrate`]).
+/// tracer's support points and, through [`bracketed_root`], the ceiling's masses and drag
+/// ([`crate::ceiling`]) and the calibrated drag ([`crate::calibrate`]).
 pub(crate) fn anderson_bjorck(
     g: &dyn Fn(f64) -> Option<f64>,
     a: f64,

@@ -230,8 +230,8 @@ pub fn axes(motor: &Motor, model: &FlightModel, options: &NomogramOptions) -> Re
 /// nothing flies. The cap matters for short, hard-hitting motors (an H999N would otherwise get
 /// 0.4 to 34 kg with every line squeezed into the first few grid columns); for long burners
 /// like the J350W it changes nothing. At least a factor of 2 in mass is kept.
-/// `K`: a body of the motor's diameter with `c_w = 0.3`, up to four times that diameter with
-/// `c_w = 1.0`, at the site density.
+/// `K`: a body of the motor's diameter with `c_w` the low end of [`DEFAULT_CD_RANGE`], up to
+/// four times that diameter with its high end, at the site density.
 #[must_use]
 pub fn default_ranges(motor: &Motor, model: &FlightModel) -> ((f64, f64), (f64, f64)) {
     const MIN_USEFUL_DELTA_V_M_S: f64 = 30.0;
@@ -242,8 +242,13 @@ pub fn default_ranges(motor: &Motor, model: &FlightModel) -> ((f64, f64), (f64, 
     let rho = model.site_density_kg_m3();
     let k = |diameter_m: f64, cd: f64| drag_parameter_kg_m(rho, diameter_m, cd);
     let d = motor.diameter_m;
-    ((m_min, m_max), (k(d, 0.3), k(4.0 * d, 1.0)))
+    let (cd_low, cd_high) = DEFAULT_CD_RANGE;
+    ((m_min, m_max), (k(d, cd_low), k(4.0 * d, cd_high)))
 }
+
+/// The drag coefficients the default `K` range spans ([`default_ranges`]): a clean body to a
+/// draggy one.
+pub const DEFAULT_CD_RANGE: (f64, f64) = (0.3, 1.0);
 
 /// The apogee and apex-time surfaces on a grid.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

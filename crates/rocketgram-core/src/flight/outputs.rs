@@ -56,6 +56,28 @@ impl Apex {
         self.t_s - self.t_b
     }
 
+    /// `h_S` where the flight reaches an apex, else 0, as the surfaces store it: a rocket that
+    /// does not fly is below every level (the searches of [`crate::ceiling`] and
+    /// [`crate::calibrate`] bracket with it).
+    #[must_use]
+    pub fn apogee_or_zero(&self) -> f64 {
+        if self.status == FlightStatus::Apex {
+            self.h_s
+        } else {
+            0.0
+        }
+    }
+
+    /// [`Self::coast_time_s`] where the flight reaches an apex, else 0, as the surfaces store it.
+    #[must_use]
+    pub fn coast_time_or_zero(&self) -> f64 {
+        if self.status == FlightStatus::Apex {
+            self.coast_time_s()
+        } else {
+            0.0
+        }
+    }
+
     pub(super) fn grounded(status: FlightStatus, t_b: f64, thrust_to_weight: f64) -> Self {
         Self {
             status,
