@@ -831,20 +831,24 @@ fn apex_bits(r: &Result<Apex, Error>) -> Result<[u64; 9], Error> {
     })
 }
 
-/// The lockstep lanes of `apex_lanes` against one `apex` call per `(m, K)`, over a grid of two
-/// real motors (J350W; N1975, whose light rockets coast across the layer boundaries at 11 and
-/// 20 km, where coast steps are split) and the sinking spike motor, in every model (and with a
-/// drag shape, which falls back): masses from the motor's own up to past the peak-thrust
-/// liftoff limit (no liftoff, sinking back), `K` from 1e-5 to 50 kg/m (the top ones too stiff).
-/// Each lane's result must be bit-identical, errors included, and each kind of outcome must
-/// occur.
-#[test]
-fn lockstep_lanes_are_bit_identical_to_single_apex_calls() {
+/// The motors and configurations of the lane tests: J350W, N1975W (whose light rockets coast
+/// across the layer boundaries at 11 and 20 km) and the sinking spike motor, in every model,
+/// with inverse-square gravity in `curve`, and with a drag shape, at 1400 m and 5 K above the
+/// standard day; each with its mass range, from 1.2 times the motor's own to past the
+/// peak-thrust liftoff limit, and 16 values of `K` from 1e-5 to 50 kg/m.
+fn lane_test_models() -> Vec<(FlightModel, (f64, f64), Vec<f64>)> {
     let cat = catalog::shared();
-    let j350 = cat.find("J350W").unwrap().to_motor();
-    let n1975 = cat.find("N1975W").unwrap().to_motor();
+    let j350 = cat
+        .find("J350W")
+        .expect("J350W in the catalogue")
+        .to_motor();
+    let n1975 = cat
+        .find("N1975W")
+        .expect("N1975W in the catalogue")
+        .to_motor();
     let sink = sinking_spike();
-    let shape = DragShape::new(&[(0.0, 1.0), (0.8, 1.1), (1.2, 1.6), (3.0, 1.2)]).unwrap();
+    let shape = DragShape::new(&[(0.0, 1.0), (0.8, 1.1), (1.2, 1.6), (3.0, 1.2)])
+        .expect("a valid drag shape");
     let mut configs: Vec<FlightConfig> = [Model::Fm, Model::Curve, Model::Atmosphere]
         .map(FlightConfig::new)
         .to_vec();
@@ -854,19 +858,36 @@ fn lockstep_lanes_are_bit_identical_to_single_apex_calls() {
     let mut shaped = FlightConfig::new(Model::Atmosphere);
     shaped.drag_shape = Some(shape);
     configs.push(shaped);
-    let (mut apexes, mut grounded, mut sinking, mut stiff, mut above_20_km) = (0, 0, 0, 0, 0);
+    let site = LaunchSite {
+        altitude_m: 1400.0,
+        temperature_offset_k: 5.0,
+    };
+    let ks: Vec<f64> = (0..16)
+        .map(|j| 1e-5 * 5e6f64.powf(f64::from(j) / 15.0))
+        .collect();
+    let mut out = Vec::new();
     for motor in [&j350, &n1975, &sink] {
-        let site = LaunchSite {
-            altitude_m: 1400.0,
-            temperature_offset_k: 5.0,
-        };
         for config in &configs {
-            let fm = model(motor, &site, config);
-            let m_lo = 1.2 * motor.loaded_mass_kg;
-            let m_hi = 1.05 * motor.curve.peak_thrust_n() / 9.80665;
-            let ks: Vec<f64> = (0..16)
-                .map(|j| 1e-5 * 5e6f64.powf(f64::from(j) / 15.0))
-                .collect();
+            let masses = (
+                1.2 * motor.loaded_mass_kg,
+                1.05 * motor.curve.peak_thrust_n() / 9.80665,
+            );
+            out.push((model(motor, &site, config), masses, ks.clone()));
+        }
+    }
+    out
+}
+
+/// The lockstep lanes of `apex_lanes` (one mass, four `K`) against one `apex` call per
+/// `(m, K)`, over [`lane_test_models`]: 24 masses from the motor's own up to past the
+/// peak-thrust liftoff limit (no liftoff, sinking back), the top `K` too stiff. Each lane's
+/// result must be bit-identical, errors included, and each kind of outcome must occur.
+#[test]
+fn lockstep_lanes_are_bit_identical_to_single_apex_calls() {
+    let site_altitude_m = 1400.0;
+    let (mut apexes, mut grounded, mut sinking, mut stiff, mut above_20_km) = (0, 0, 0, 0, 0);
+    for (fm, (m_lo, m_hi), ks) in lane_test_models() {
+        {
             for i in 0..24 {
                 let m = m_lo + (m_hi - m_lo) * f64::from(i) / 23.0;
                 for chunk in ks.chunks(4) {
@@ -878,7 +899,8 @@ fn lockstep_lanes_are_bit_identical_to_single_apex_calls() {
                         assert_eq!(
                             apex_bits(&got[l]),
                             apex_bits(&want),
-                            "{config:?} m {m} K {k}"
+                            "{:?} m {m} K {k}",
+                            fm.model()
                         );
                         if l < 3 {
                             assert_eq!(apex_bits(&odd[l]), apex_bits(&want));
@@ -886,7 +908,7 @@ fn lockstep_lanes_are_bit_identical_to_single_apex_calls() {
                         match want {
                             Ok(a) if a.status == FlightStatus::Apex => {
                                 apexes += 1;
-                                if a.h_s + site.altitude_m > 21e3 {
+                                if a.h_s + site_altitude_m > 21e3 {
                                     above_20_km += 1;
                                 }
                             }
@@ -907,10 +929,54 @@ fn lockstep_lanes_are_bit_identical_to_single_apex_calls() {
     );
 }
 
+/// Lanes of different masses (`apex_lanes_of`) against one `apex` call per `(m, K)`, on the
+/// motors and models of the test above: each chunk of four lanes takes masses spread over the
+/// whole range (light rockets that lift off on the first thrust segment next to heavy ones
+/// that lift off later or not at all, so lanes fly in lockstep or alone) and four different
+/// `K`; also lanes of two neighbouring masses. Each lane's result must be bit-identical,
+/// errors included, and both lanes that fly and lanes that do not must occur in one chunk.
+#[test]
+fn lanes_of_different_masses_are_bit_identical_to_single_apex_calls() {
+    let (mut mixed_chunks, mut checked) = (0, 0);
+    for (fm, (m_lo, m_hi), ks) in lane_test_models() {
+        let mass = |x: f64| m_lo + (m_hi - m_lo) * x;
+        for i in 0..24_u32 {
+            let x = f64::from(i) / 23.0;
+            let spread = [x, (x + 0.37) % 1.0, (x + 0.61) % 1.0, (x + 0.83) % 1.0].map(mass);
+            let near = [x, x, x + 1e-3, x + 2e-3].map(|x| mass(x.min(1.0)));
+            for masses in [spread, near] {
+                for chunk in ks.chunks(4) {
+                    let lanes: [f64; 4] = chunk.try_into().unwrap();
+                    let got = fm.apex_lanes_of(masses, lanes);
+                    let mut flies = [false; 4];
+                    for l in 0..4 {
+                        let want = fm.apex(masses[l], lanes[l]);
+                        flies[l] = matches!(&want, Ok(a) if a.status == FlightStatus::Apex);
+                        assert_eq!(
+                            apex_bits(&got[l]),
+                            apex_bits(&want),
+                            "{:?} m {} K {}",
+                            fm.model(),
+                            masses[l],
+                            lanes[l]
+                        );
+                        checked += 1;
+                    }
+                    mixed_chunks += usize::from(flies.contains(&true) && flies.contains(&false));
+                }
+            }
+        }
+    }
+    assert!(
+        checked > 10_000 && mixed_chunks > 100,
+        "{checked} lanes, {mixed_chunks} mixed chunks"
+    );
+}
+
 /// `FlightModel::apexes` (the batch behind Python's `rocketgram.flights`) equals one
 /// `FlightModel::apex` call per rocket, bit for bit and in the caller's order: a shuffled batch
-/// of J350W rockets in which some masses repeat (flown in lockstep lanes, runs of 1 to 9 equal
-/// masses: full chunks of four and short remainders) and others are unique, errors included (a
+/// of J350W rockets in which some masses repeat (runs of 1 to 9 equal masses) and others are
+/// unique, flown in lanes of four neighbouring masses and a short remainder, errors included (a
 /// mass below the loaded motor, a negative `K`); mismatched lengths are an error naming `k`.
 #[test]
 fn batch_apexes_equal_single_calls() {

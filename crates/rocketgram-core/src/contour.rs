@@ -13,6 +13,9 @@
 //! 3. A parametric cubic spline through them becomes Bézier segments ([`crate::spline`]); the
 //!    worst relative deviation of the true surface at the segment midpoints is reported.
 
+use std::cell::RefCell;
+use std::collections::HashMap;
+
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -326,43 +329,103 @@ fn reach_inside(p: Point, d: Point) -> f64 {
     reach.max(0.0)
 }
 
-/// Refines `p` onto the level `target` along direction `dir` (unit), searching from
-/// `first_reach` out to `max_reach`.
+/// The search line of [`refine_along`]: `p + l dir` for `|l|` up to `max_reach`, inside the
+/// chart (`fwd` and `back` are the lengths inside the unit square on either side).
+#[derive(Clone, Copy)]
+struct Ray {
+    p: Point,
+    dir: Point,
+    fwd: f64,
+    back: f64,
+    max_reach: f64,
+}
+
+impl Ray {
+    fn new(p: Point, dir: Point, max_reach: f64) -> Self {
+        Self {
+            p,
+            dir,
+            fwd: reach_inside(p, dir),
+            back: reach_inside(p, [-dir[0], -dir[1]]),
+            max_reach,
+        }
+    }
+
+    fn at(&self, l: f64) -> Point {
+        [self.p[0] + l * self.dir[0], self.p[1] + l * self.dir[1]]
+    }
+
+    /// Whether a secant iterate `l` may be tried: finite, non-zero, within reach and inside
+    /// the chart.
+    fn within(&self, l: f64) -> bool {
+        l.is_finite() && l != 0.0 && l.abs() <= self.max_reach && l < self.fwd && -l < self.back
+    }
+}
+
+/// One point to refine onto a level: from `ray.p` along `ray.dir`, bracketing from
+/// `first_reach` out to the ray's reach, with the grid's slope along `dir` if it has one.
+#[derive(Clone, Copy)]
+struct Refinement {
+    ray: Ray,
+    first_reach: f64,
+    slope: Option<f64>,
+}
+
+impl Refinement {
+    fn new(p: Point, dir: Point, (first_reach, max_reach): (f64, f64), slope: Option<f64>) -> Self {
+        Self {
+            ray: Ray::new(p, dir, max_reach),
+            first_reach,
+            slope,
+        }
+    }
+
+    /// The first secant iterate of [`refine_along`] once `g0 = f(p) - target` is known: the
+    /// grid's Newton step `-g0 / slope`, if it may be tried.
+    fn newton_probe(&self, g0: f64) -> Option<f64> {
+        let l = -g0 / self.slope?;
+        self.ray.within(l).then_some(l)
+    }
+}
+
+/// Refines `job.ray.p` onto the level `target` along the ray, searching from
+/// `job.first_reach` out to the ray's reach.
 ///
-/// With the grid's slope along `dir` it first tries secant steps started by the grid's Newton
-/// step (the grid slope is a few per cent off, so two or three evaluations usually reach the
-/// tolerance, and a sign change on the way hands over to the bracketing solver). Otherwise, or
-/// if those steps leave `max_reach`, it brackets the root nearest to `p` by doubling probes,
-/// the side of the root first when the slope's sign is known.
+/// With the grid's slope along the ray it first tries secant steps started by the grid's
+/// Newton step (the grid slope is a few per cent off, so two or three evaluations usually
+/// reach the tolerance, and a sign change on the way hands over to the bracketing solver).
+/// Otherwise, or if those steps leave the reach, it brackets the root nearest to `p` by
+/// doubling probes, the side of the root first when the slope's sign is known.
 fn refine_along(
     f: &dyn Fn(f64, f64) -> Option<f64>,
     target: f64,
     tol: f64,
-    p: Point,
-    dir: Point,
-    (first_reach, max_reach): (f64, f64),
-    slope_along_dir: Option<f64>,
+    job: &Refinement,
 ) -> Option<Point> {
-    let at = |l: f64| [p[0] + l * dir[0], p[1] + l * dir[1]];
+    let Refinement {
+        ray,
+        first_reach,
+        slope: slope_along_dir,
+    } = *job;
+    let at = |l: f64| ray.at(l);
     let g = |l: f64| {
         let q = at(l);
         f(q[0], q[1]).map(|v| v - target).filter(|v| v.is_finite())
     };
     let g0 = g(0.0)?;
     if g0.abs() <= tol {
-        return Some(p);
+        return Some(ray.p);
     }
-    let (fwd, back) = (reach_inside(p, dir), reach_inside(p, [-dir[0], -dir[1]]));
+    let (fwd, back, max_reach) = (ray.fwd, ray.back, ray.max_reach);
     // Nearest sign change first: start small and double. Where two branches of a line run
     // close together (the narrow top of an arch), a wide first bracket can hold the other
     // branch's root and the line would fold back on itself.
     let opposite = |gv: f64| (gv > 0.0) != (g0 > 0.0);
-    let within = |l: f64| l.is_finite() && l != 0.0 && l.abs() <= max_reach && l < fwd && -l < back;
     if let Some(slope) = slope_along_dir {
         let (mut l0, mut gl0) = (0.0, g0);
         let mut l1 = -g0 / slope;
         for _ in 0..4 {
-            if !within(l1) {
+            if !ray.within(l1) {
                 break;
             }
             let Some(gl1) = g(l1) else { break };
@@ -448,42 +511,118 @@ fn resample(line: &[Point], n: usize) -> Vec<(Point, Point)> {
     out
 }
 
+/// The true surface as the tracer evaluates it: `one` point at a time, or `many` at once for
+/// the points the tracer knows it will need next (seeds, their first secant steps, segment
+/// midpoints), which the caller may fly in lockstep lanes. Every value is kept, so a point
+/// asked for twice (a midpoint checked and then refined from) is evaluated once; the values
+/// are those `one` would give, so the trace is the same as point by point.
+struct Evaluator<'a> {
+    one: &'a dyn Fn(f64, f64) -> Option<f64>,
+    many: &'a dyn Fn(&[Point]) -> Vec<Option<f64>>,
+    known: RefCell<HashMap<[u64; 2], Option<f64>>>,
+}
+
+impl Evaluator<'_> {
+    fn key(p: Point) -> [u64; 2] {
+        p.map(f64::to_bits)
+    }
+
+    /// The surface at `(x, y)`.
+    fn value(&self, x: f64, y: f64) -> Option<f64> {
+        let key = Self::key([x, y]);
+        if let Some(&v) = self.known.borrow().get(&key) {
+            return v;
+        }
+        let v = (self.one)(x, y);
+        self.known.borrow_mut().insert(key, v);
+        v
+    }
+
+    /// The surface at `points`, the ones not known yet evaluated as one batch.
+    fn values(&self, points: &[Point]) -> Vec<Option<f64>> {
+        let missing: Vec<Point> = {
+            let known = self.known.borrow();
+            points
+                .iter()
+                .copied()
+                .filter(|&p| !known.contains_key(&Self::key(p)))
+                .collect()
+        };
+        if !missing.is_empty() {
+            let values = (self.many)(&missing);
+            let mut known = self.known.borrow_mut();
+            for (p, v) in missing.into_iter().zip(values) {
+                known.insert(Self::key(p), v);
+            }
+        }
+        let known = self.known.borrow();
+        points.iter().map(|&p| known[&Self::key(p)]).collect()
+    }
+
+    /// Evaluates ahead, as one batch each, what [`refine_along`] asks for first for each of
+    /// `jobs`: the start point, then the grid's Newton step from it.
+    fn prefetch(&self, target: f64, tol: f64, jobs: &[Refinement]) {
+        let starts: Vec<Point> = jobs.iter().map(|j| j.ray.at(0.0)).collect();
+        let probes: Vec<Point> = jobs
+            .iter()
+            .zip(self.values(&starts))
+            .filter_map(|(job, v)| {
+                let g0 = v.map(|v| v - target).filter(|v| v.is_finite())?;
+                (g0.abs() > tol)
+                    .then(|| job.newton_probe(g0))?
+                    .map(|l| job.ray.at(l))
+            })
+            .collect();
+        self.values(&probes);
+    }
+
+    /// [`refine_along`] for each of `jobs`, their first evaluations in batches.
+    fn refine(&self, target: f64, tol: f64, jobs: &[Refinement]) -> Vec<Option<Point>> {
+        self.prefetch(target, tol, jobs);
+        let f = |x: f64, y: f64| self.value(x, y);
+        jobs.iter()
+            .map(|job| refine_along(&f, target, tol, job))
+            .collect()
+    }
+}
+
 /// Fits the spline through `support` and, where a segment's midpoint misses the level by more
 /// than `options.max_rel_deviation`, inserts that midpoint refined onto the level (along the
 /// normal of the segment's chord) and fits again. Sharp bends (near the best mass, in the
 /// high-Mach corner of short-burn motors) get the extra points they need; smooth lines keep
 /// their equal arc-length spacing. Returns the support, the segments and the worst deviation.
 fn fit_adaptively(
-    f: &dyn Fn(f64, f64) -> Option<f64>,
+    ev: &Evaluator<'_>,
     target: f64,
     tol: f64,
     mut support: Vec<Point>,
     options: &TraceOptions,
     slope_along: &dyn Fn(Point, Point) -> Option<f64>,
 ) -> Result<(Vec<Point>, Vec<Bezier>, f64)> {
-    let deviation = |seg: &Bezier| {
-        let [x, y] = seg.at(0.5);
-        f(x, y).map_or(f64::INFINITY, |v| ((v - target) / target).abs())
-    };
     loop {
         let segments = bezier_spline(&support)?;
-        let deviations: Vec<f64> = segments.iter().map(deviation).collect();
+        let mids: Vec<Point> = segments.iter().map(|seg| seg.at(0.5)).collect();
+        let deviations: Vec<f64> = ev
+            .values(&mids)
+            .into_iter()
+            .map(|v| v.map_or(f64::INFINITY, |v| ((v - target) / target).abs()))
+            .collect();
         let worst = deviations.iter().copied().fold(0.0, f64::max);
         if worst <= options.max_rel_deviation || support.len() >= options.max_support_points {
             return Ok((support, segments, worst));
         }
-        let mut refined = Vec::with_capacity(2 * support.len());
-        let mut added = 0;
-        for (i, seg) in segments.iter().enumerate() {
-            refined.push(support[i]);
-            if deviations[i] > options.max_rel_deviation
-                && support.len() + added < options.max_support_points
-            {
+        // From the curve's midpoint, or the chord's where the curve bulges out of the chart
+        // (a line entering almost parallel to an edge), along the normal of the chord.
+        let jobs: Vec<Option<Refinement>> = segments
+            .iter()
+            .enumerate()
+            .map(|(i, seg)| {
+                if deviations[i] <= options.max_rel_deviation {
+                    return None;
+                }
                 let (a, b) = (support[i], support[i + 1]);
                 let chord = (b[0] - a[0]).hypot(b[1] - a[1]);
                 let normal = [-(b[1] - a[1]) / chord, (b[0] - a[0]) / chord];
-                // From the curve's midpoint, or the chord's where the curve bulges out of the
-                // chart (a line entering almost parallel to an edge).
                 let bezier_mid = seg.at(0.5);
                 let inside = |p: Point| (0.0..=1.0).contains(&p[0]) && (0.0..=1.0).contains(&p[1]);
                 let mid = if inside(bezier_mid) {
@@ -491,21 +630,34 @@ fn fit_adaptively(
                 } else {
                     [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])]
                 };
-                let slope = |q: Point| slope_along(q, normal);
-                if let Some(q) = refine_along(
-                    f,
-                    target,
-                    tol,
+                Some(Refinement::new(
                     mid,
                     normal,
                     (0.02 * chord, chord),
-                    slope(mid),
-                ) {
-                    let apart = |p: Point| (q[0] - p[0]).hypot(q[1] - p[1]) > 1e-6 * chord;
-                    if apart(a) && apart(b) {
-                        refined.push(q);
-                        added += 1;
-                    }
+                    slope_along(mid, normal),
+                ))
+            })
+            .collect();
+        ev.prefetch(
+            target,
+            tol,
+            &jobs.iter().flatten().copied().collect::<Vec<_>>(),
+        );
+        let f = |x: f64, y: f64| ev.value(x, y);
+        let mut refined = Vec::with_capacity(2 * support.len());
+        let mut added = 0;
+        for (i, job) in jobs.iter().enumerate() {
+            refined.push(support[i]);
+            if let Some(job) = job
+                && support.len() + added < options.max_support_points
+                && let Some(q) = refine_along(&f, target, tol, job)
+            {
+                let (a, b) = (support[i], support[i + 1]);
+                let chord = (b[0] - a[0]).hypot(b[1] - a[1]);
+                let apart = |p: Point| (q[0] - p[0]).hypot(q[1] - p[1]) > 1e-6 * chord;
+                if apart(a) && apart(b) {
+                    refined.push(q);
+                    added += 1;
                 }
             }
         }
@@ -530,9 +682,33 @@ pub fn trace_level(
     target: f64,
     options: &TraceOptions,
 ) -> Result<Vec<LevelPiece>> {
+    let many = |points: &[Point]| points.iter().map(|p| f(p[0], p[1])).collect();
+    trace_level_batched(f, &many, grid, target, options)
+}
+
+/// [`trace_level`] with `many(points)`, the values of `f` at `points` in order, for the
+/// evaluations the tracer can ask for together: the seeds of a piece and their first secant
+/// steps, the midpoints of a fit and the first steps of the points inserted there. A caller
+/// that flies them in lockstep lanes gets the same pieces, faster (test
+/// `batched_trace_is_the_trace_point_by_point`).
+///
+/// # Errors
+/// As [`trace_level`].
+pub fn trace_level_batched(
+    f: &dyn Fn(f64, f64) -> Option<f64>,
+    many: &dyn Fn(&[Point]) -> Vec<Option<f64>>,
+    grid: &GridValues<'_>,
+    target: f64,
+    options: &TraceOptions,
+) -> Result<Vec<LevelPiece>> {
     if grid.nx < 2 || grid.ny < 2 || grid.values.len() != grid.nx * grid.ny || !target.is_finite() {
         return Ok(Vec::new());
     }
+    let ev = Evaluator {
+        one: f,
+        many,
+        known: RefCell::new(HashMap::new()),
+    };
     let marching = Marching { grid, target };
     let tol = options.rel_tol * target.abs().max(f64::MIN_POSITIVE);
     let cell = 1.0 / ((grid.nx.max(grid.ny) - 1) as f64);
@@ -546,31 +722,32 @@ pub fn trace_level(
         // The linear interpolant is within a fraction of a cell of the true line, so each seed
         // searches at most half a cell: a root farther away belongs to another branch (the
         // narrow top of an arch) and the point is left out; the adaptive fit fills such gaps.
-        let mut support: Vec<Point> = Vec::with_capacity(n_support);
-        for (k, (p, normal)) in resample(&line, n_support).into_iter().enumerate() {
-            let at_end = !closed && (k == 0 || k == n_support - 1);
-            let refined = if let Some(dir) = boundary_direction(p).filter(|_| at_end) {
+        // End points of an open piece move along their chart edge, the others along the normal.
+        let jobs: Vec<Refinement> = resample(&line, n_support)
+            .into_iter()
+            .enumerate()
+            .map(|(k, (p, normal))| {
+                let at_end = !closed && (k == 0 || k == n_support - 1);
+                let dir = boundary_direction(p).filter(|_| at_end).unwrap_or(normal);
                 let slope = marching.slope_along(p, dir);
-                refine_along(f, target, tol, p, dir, (cell / 16.0, 0.5 * cell), slope)
-            } else {
-                let slope = marching.slope_along(p, normal);
-                refine_along(f, target, tol, p, normal, (cell / 16.0, 0.5 * cell), slope)
-            };
-            if let Some(q) = refined {
-                // Drop points that refined onto (almost) the same spot as their predecessor.
-                let far_enough = support
-                    .last()
-                    .is_none_or(|l: &Point| (q[0] - l[0]).hypot(q[1] - l[1]) > 1e-9 * cell);
-                if far_enough {
-                    support.push(q);
-                }
+                Refinement::new(p, dir, (cell / 16.0, 0.5 * cell), slope)
+            })
+            .collect();
+        let mut support: Vec<Point> = Vec::with_capacity(n_support);
+        for q in ev.refine(target, tol, &jobs).into_iter().flatten() {
+            // Drop points that refined onto (almost) the same spot as their predecessor.
+            let far_enough = support
+                .last()
+                .is_none_or(|l: &Point| (q[0] - l[0]).hypot(q[1] - l[1]) > 1e-9 * cell);
+            if far_enough {
+                support.push(q);
             }
         }
         if support.len() < 2 {
             continue;
         }
         let (support, segments, max_rel_deviation) =
-            fit_adaptively(f, target, tol, support, options, &|q, d| {
+            fit_adaptively(&ev, target, tol, support, options, &|q, d| {
                 marching.slope_along(q, d)
             })?;
         pieces.push(LevelPiece {
@@ -637,6 +814,60 @@ mod tests {
             .collect();
         let mean = chords.iter().sum::<f64>() / chords.len() as f64;
         assert!(chords.iter().all(|c| (c / mean - 1.0).abs() < 0.05));
+    }
+
+    /// The batched tracer gives the pieces of the point-by-point tracer, bit for bit, on a
+    /// surface with a sharp bend (which the fit refines with inserted points) and a corner
+    /// where it is undefined, at two deviation goals; it asks for the seeds, first steps and
+    /// midpoints in batches (some of several points), and in all evaluates no more points.
+    #[test]
+    fn batched_trace_is_the_trace_point_by_point() {
+        use std::cell::Cell;
+        let f = |x: f64, y: f64| {
+            (x < 0.9 || y < 0.9).then(|| 1.0 / (x + 0.02) + 3.0 * (y - 0.4).powi(2))
+        };
+        let values = sample(&f, 21);
+        let grid = GridValues {
+            nx: 21,
+            ny: 21,
+            values: &values,
+        };
+        for goal in [1e-4, 1e-7] {
+            let options = TraceOptions {
+                support_points: 12,
+                max_rel_deviation: goal,
+                ..TraceOptions::default()
+            };
+            for target in [2.0, 5.0, 20.0] {
+                let alone = Cell::new(0_usize);
+                let one_by_one = |x: f64, y: f64| {
+                    alone.set(alone.get() + 1);
+                    f(x, y)
+                };
+                let want = trace_level(&one_by_one, &grid, target, &options).unwrap();
+                let (singles, batched, widest) = (Cell::new(0), Cell::new(0), Cell::new(0));
+                let single = |x: f64, y: f64| {
+                    singles.set(singles.get() + 1);
+                    f(x, y)
+                };
+                let many = |points: &[Point]| {
+                    batched.set(batched.get() + points.len());
+                    widest.set(widest.get().max(points.len()));
+                    points.iter().map(|p| f(p[0], p[1])).collect()
+                };
+                let got = trace_level_batched(&single, &many, &grid, target, &options).unwrap();
+                assert!(!want.is_empty());
+                assert_eq!(got, want, "target {target}, goal {goal}");
+                assert!(widest.get() >= 12, "widest batch {}", widest.get());
+                assert!(
+                    singles.get() + batched.get() <= alone.get(),
+                    "{} + {} evaluations against {}",
+                    singles.get(),
+                    batched.get(),
+                    alone.get()
+                );
+            }
+        }
     }
 
     #[test]

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::axis::{Axis, Scale};
-use crate::contour::{GridValues, MAX_SUPPORT_POINTS, TraceOptions, trace_level};
+use crate::contour::{GridValues, MAX_SUPPORT_POINTS, TraceOptions, trace_level_batched};
 use crate::error::{Error, Result};
 use crate::flight::{Apex, FlightModel, FlightStatus, LIGHTEST_CHART_ROCKET, drag_parameter_kg_m};
 use crate::levels::round_levels;
@@ -507,6 +507,10 @@ pub struct Nomogram {
     pub heaviest_liftoff_mass_kg: Option<f64>,
 }
 
+/// Where a best-mass search starts: its plot row `v` and the grid triple `(u, f)` around the
+/// row's largest value ([`Chart::best_masses_from`]).
+type BestMassStart = (f64, [(f64, f64); 3]);
+
 /// Chart-coordinate evaluation of one quantity.
 struct Chart<'a> {
     model: &'a FlightModel,
@@ -534,6 +538,44 @@ impl Chart<'_> {
             }
             _ => self.apex_at(u, v).map(|a| quantity.of(&a)),
         }
+    }
+
+    /// [`Self::value_at`] at each of `points`, flown in lockstep lanes of up to [`LANES`]
+    /// rockets ([`FlightModel::apex_lanes_of`], bit-identical to single flights); a last
+    /// chunk of fewer points takes as many lanes as it has points.
+    fn values_at(&self, quantity: Quantity, points: &[[f64; 2]]) -> Vec<Option<f64>> {
+        if quantity == Quantity::ThrustToWeight {
+            return points
+                .iter()
+                .map(|p| self.value_at(quantity, p[0], p[1]))
+                .collect();
+        }
+        let mut out = Vec::with_capacity(points.len());
+        for chunk in points.chunks(LANES) {
+            match *chunk {
+                [p] => out.push(self.value_at(quantity, p[0], p[1])),
+                [a, b] => out.extend(self.lane_values(quantity, [a, b])),
+                [a, b, c] => out.extend(self.lane_values(quantity, [a, b, c])),
+                _ => out
+                    .extend(self.lane_values::<LANES>(quantity, std::array::from_fn(|l| chunk[l]))),
+            }
+        }
+        out
+    }
+
+    /// [`Self::value_at`] at `N` points, flown as `N` lockstep lanes.
+    fn lane_values<const N: usize>(
+        &self,
+        quantity: Quantity,
+        points: [[f64; 2]; N],
+    ) -> [Option<f64>; N] {
+        let masses = points.map(|p| self.mass.from_plot(p[0].clamp(0.0, 1.0)));
+        let ks = points.map(|p| self.k.from_plot(p[1].clamp(0.0, 1.0)));
+        self.model.apex_lanes_of(masses, ks).map(|r| {
+            r.ok()
+                .filter(|a| a.status == FlightStatus::Apex)
+                .map(|a| quantity.of(&a))
+        })
     }
 
     /// The grid values of `quantity` for the tracer: NaN where the rocket does not fly (those
@@ -582,7 +624,8 @@ impl Chart<'_> {
             values: &values,
         };
         let f = |u: f64, v: f64| self.value_at(quantity, u, v);
-        let pieces = trace_level(&f, &grid, target, trace)?
+        let many = |points: &[[f64; 2]]| self.values_at(quantity, points);
+        let pieces = trace_level_batched(&f, &many, &grid, target, trace)?
             .into_iter()
             .map(|p| {
                 let to_data = |q: [f64; 2]| [self.mass.from_plot(q[0]), self.k.from_plot(q[1])];
@@ -601,25 +644,40 @@ impl Chart<'_> {
         })
     }
 
-    /// The mass maximising `quantity` at plot row `v`, by successive parabolic interpolation
-    /// from a grid triple `(u, f)` with the largest value in the middle (the grid values are the
-    /// true surface, so the first parabola costs nothing); a golden-section step replaces a
-    /// vertex that falls outside the bracket. Returns `(mass, value)`.
-    fn best_mass_from(
+    /// The mass maximising `quantity` at plot row `v`, for each of `rows` `(v, triple)`, by
+    /// successive parabolic interpolation from a grid triple `(u, f)` with the largest value in
+    /// the middle (the grid values are the true surface, so the first parabola costs nothing);
+    /// a golden-section step replaces a vertex that falls outside the bracket. The rows iterate
+    /// in lockstep, each iteration's new points flown together ([`Self::values_at`]); each
+    /// row's search is the one it would be alone. Returns `(mass, value)` per row, `None` where
+    /// a trial point does not fly.
+    fn best_masses_from(
         &self,
         quantity: Quantity,
-        v: f64,
-        triple: [(f64, f64); 3],
-    ) -> Option<(f64, f64)> {
+        rows: &[BestMassStart],
+    ) -> Vec<Option<(f64, f64)>> {
         // The maximum is flat: 1e-7 of the mass axis is far below what a chart can show.
         const TOL: f64 = 1e-7;
-        let value = |u: f64| self.apex_at(u, v).map(|a| quantity.of(&a));
-        let [(mut a, mut fa), (mut b, mut fb), (mut c, mut fc)] = triple;
+        let mut brackets: Vec<[(f64, f64); 3]> = rows.iter().map(|r| r.1).collect();
+        // `None` while a row's search runs.
+        let mut found: Vec<Option<Option<(f64, f64)>>> = vec![None; rows.len()];
         for _ in 0..60 {
-            let (p, q) = ((b - a) * (fb - fc), (b - c) * (fb - fa));
-            let vertex = b - 0.5 * ((b - a) * p - (b - c) * q) / (p - q);
-            let x =
-                if vertex.is_finite() && vertex > a && vertex < c && (vertex - b).abs() > 0.5 * TOL
+            let mut trials: Vec<(usize, f64)> = Vec::with_capacity(rows.len());
+            for (r, bracket) in brackets.iter().enumerate() {
+                if found[r].is_some() {
+                    continue;
+                }
+                let [(a, fa), (b, fb), (c, fc)] = *bracket;
+                let (p, q) = ((b - a) * (fb - fc), (b - c) * (fb - fa));
+                let vertex = b - 0.5 * ((b - a) * p - (b - c) * q) / (p - q);
+                if (vertex - b).abs() <= TOL || c - a <= TOL {
+                    found[r] = Some(Some((self.mass.from_plot(b), fb)));
+                    continue;
+                }
+                let x = if vertex.is_finite()
+                    && vertex > a
+                    && vertex < c
+                    && (vertex - b).abs() > 0.5 * TOL
                 {
                     vertex
                 } else if b - a > c - b {
@@ -627,45 +685,59 @@ impl Chart<'_> {
                 } else {
                     b + 0.381_966 * (c - b)
                 };
-            if (vertex - b).abs() <= TOL || c - a <= TOL {
+                trials.push((r, x));
+            }
+            if trials.is_empty() {
                 break;
             }
-            let fx = value(x)?;
-            if fx > fb {
-                if x < b {
-                    (c, fc) = (b, fb);
+            let points: Vec<[f64; 2]> = trials.iter().map(|&(r, x)| [x, rows[r].0]).collect();
+            for ((r, x), fx) in trials.into_iter().zip(self.values_at(quantity, &points)) {
+                let Some(fx) = fx else {
+                    found[r] = Some(None);
+                    continue;
+                };
+                let [(mut a, mut fa), (mut b, mut fb), (mut c, mut fc)] = brackets[r];
+                if fx > fb {
+                    if x < b {
+                        (c, fc) = (b, fb);
+                    } else {
+                        (a, fa) = (b, fb);
+                    }
+                    (b, fb) = (x, fx);
+                } else if x < b {
+                    (a, fa) = (x, fx);
                 } else {
-                    (a, fa) = (b, fb);
+                    (c, fc) = (x, fx);
                 }
-                (b, fb) = (x, fx);
-            } else if x < b {
-                (a, fa) = (x, fx);
-            } else {
-                (c, fc) = (x, fx);
+                brackets[r] = [(a, fa), (b, fb), (c, fc)];
             }
         }
-        Some((self.mass.from_plot(b), fb))
+        found
+            .into_iter()
+            .zip(&brackets)
+            .map(|(f, &[_, (b, fb), _])| f.unwrap_or(Some((self.mass.from_plot(b), fb))))
+            .collect()
     }
 
     fn best_mass(&self, surfaces: &Surfaces, quantity: Quantity) -> BestMass {
         let nx = self.mass.points;
-        let empty = BestMass {
+        let mut out = BestMass {
             k_kg_m: Vec::new(),
             mass_kg: Vec::new(),
             value: Vec::new(),
         };
         let Some(grid) = quantity.grid(surfaces) else {
-            return empty;
+            return out;
         };
-        let found: Vec<Option<(f64, f64, f64)>> = (0..self.k.points)
-            .into_par_iter()
-            .map(|j| {
+        // The rows with an interior maximum (only that is an optimum inside the chart): `K`
+        // and the search's start.
+        let starts: Vec<(f64, BestMassStart)> = (0..self.k.points)
+            .filter_map(|j| {
                 let row = &grid[j * nx..(j + 1) * nx];
                 let flags = &surfaces.flags[j * nx..(j + 1) * nx];
                 let best = (0..nx)
                     .filter(|&i| flags[i] & FLAG_NO_LIFTOFF == 0)
                     .max_by(|&a, &b| row[a].total_cmp(&row[b]))?;
-                // Only an interior maximum is an optimum inside the chart.
                 if best == 0 || best + 1 == nx {
                     return None;
                 }
@@ -677,15 +749,20 @@ impl Chart<'_> {
                     (u, row[best]),
                     (u + step, row[best + 1]),
                 ];
-                let (m, value) = self.best_mass_from(quantity, v, triple)?;
-                Some((self.k.value(j), m, value))
+                Some((self.k.value(j), (v, triple)))
             })
             .collect();
-        let mut out = empty;
-        for (k, m, v) in found.into_iter().flatten() {
-            out.k_kg_m.push(k);
-            out.mass_kg.push(m);
-            out.value.push(v);
+        let searches: Vec<BestMassStart> = starts.iter().map(|s| s.1).collect();
+        let found: Vec<Option<(f64, f64)>> = searches
+            .par_chunks(LANES)
+            .flat_map_iter(|rows| self.best_masses_from(quantity, rows))
+            .collect();
+        for ((k, _), best) in starts.iter().zip(found) {
+            if let Some((m, v)) = best {
+                out.k_kg_m.push(*k);
+                out.mass_kg.push(m);
+                out.value.push(v);
+            }
         }
         out
     }

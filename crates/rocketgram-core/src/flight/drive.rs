@@ -132,49 +132,82 @@ enum FineStep {
 }
 
 impl FlightModel {
-    /// The apexes of `N` rockets of liftoff mass `m` in the environments `envs` (one per
-    /// `K`), with the trajectory of lane 0 recorded into `rec` (only with `N = 1`).
+    /// The apexes of `N` rockets of liftoff masses `m` in the environments `envs` (one per
+    /// `K`), with the trajectory of lane 0 recorded into `rec` (only with `N = 1`). Lanes of
+    /// different masses fly in lockstep when they lift off on the same thrust segment with
+    /// steps left on it (then their burns take the same number of steps); otherwise each lane
+    /// flies alone. Either way every lane is the one-lane flight of its `(m, K)`.
     pub(super) fn fly<const STANDARD_AIR: bool, K: StageKernel, const N: usize, R: Recorder>(
         &self,
         envs: &[Environment<'_, STANDARD_AIR>; N],
-        m: f64,
+        m: [f64; N],
         rec: &mut R,
     ) -> [Result<Apex>; N] {
         debug_assert!(
             !R::ON || N == 1,
             "only a single flight records a trajectory"
         );
-        let ttw = self.thrust_to_weight(m);
-        // Liftoff depends on the mass and the pad gravity only: the same for every lane.
+        // Liftoff depends on the mass and the pad gravity only.
+        let shared = m.iter().all(|x| x.to_bits() == m[0].to_bits());
         let g_pad = envs[0].gravity(0.0);
-        let Some((j0, tau0)) = self.liftoff(m, g_pad) else {
+        let first = self.liftoff(m[0], g_pad);
+        let liftoffs: [Option<(usize, f64)>; N] = if shared {
+            [first; N]
+        } else {
+            std::array::from_fn(|l| self.liftoff(m[l], g_pad))
+        };
+        let steps_from = |lo: Option<(usize, f64)>| {
+            lo.map(|(j, tau)| (j, self.segments[j].step_after(tau).is_some()))
+        };
+        if N > 1
+            && liftoffs
+                .iter()
+                .any(|&lo| steps_from(lo) != steps_from(first))
+        {
+            return std::array::from_fn(|l| {
+                let [apex] = self.fly::<STANDARD_AIR, K, 1, ()>(
+                    std::array::from_ref(&envs[l]),
+                    [m[l]],
+                    &mut (),
+                );
+                apex
+            });
+        }
+        let ttw: [f64; N] = std::array::from_fn(|l| self.thrust_to_weight(m[l]));
+        let Some((j0, _)) = first else {
             if R::ON {
-                self.pad_samples(m, self.burn_time_s, rec);
+                self.pad_samples(m[0], self.burn_time_s, rec);
             }
-            return std::array::from_fn(|_| {
+            return std::array::from_fn(|l| {
                 Ok(Apex::grounded(
                     FlightStatus::NoLiftoff,
                     self.burn_time_s,
-                    ttw,
+                    ttw[l],
                 ))
             });
         };
-        let t_0 = self.segments[j0].t0 + tau0;
+        let tau0: [f64; N] = std::array::from_fn(|l| liftoffs[l].map_or(0.0, |(_, tau)| tau));
+        let t_0: [f64; N] = std::array::from_fn(|l| self.segments[j0].t0 + tau0[l]);
         if R::ON {
-            self.pad_samples(m, t_0, rec);
+            self.pad_samples(m[0], t_0[0], rec);
         }
-        let burns = self.burn::<STANDARD_AIR, K, N, R>(envs, m, (j0, tau0), rec);
-        let m0 = m - self.propellant_mass_kg;
+        let burns = self.burn::<STANDARD_AIR, K, N, R>(envs, (&m, shared), (j0, &tau0), rec);
+        let m0: [f64; N] = std::array::from_fn(|l| m[l] - self.propellant_mass_kg);
         let flying: [bool; N] =
             std::array::from_fn(|l| matches!(&burns[l], Ok(b) if b.status == FlightStatus::Apex));
         let hb: [f64; N] = std::array::from_fn(|l| burns[l].as_ref().map_or(0.0, |b| b.h));
         let vb: [f64; N] = std::array::from_fn(|l| burns[l].as_ref().map_or(0.0, |b| b.v));
-        let mut searches = self.apex_search::<STANDARD_AIR, K, N>(envs, m0, (&hb, &vb), flying);
+        let mut searches = self.apex_search::<STANDARD_AIR, K, N>(envs, &m0, (&hb, &vb), flying);
         if R::ON
             && flying[0]
             && let Ok(found) = searches[0]
-            && let Err(e) =
-                self.coast_samples::<STANDARD_AIR, K, R>(&envs[0], m0, (hb[0], vb[0]), found, rec)
+            && let Err(e) = self.coast_samples::<STANDARD_AIR, K, R>(
+                &envs[0],
+                m0[0],
+                (hb[0], vb[0]),
+                found,
+                rec,
+            )
         {
             searches[0] = Err(e);
         }
@@ -182,7 +215,7 @@ impl FlightModel {
             std::array::from_fn(|_| Ok(Apex::grounded(FlightStatus::NoLiftoff, 0.0, 0.0)));
         for (l, (burn, o)) in burns.into_iter().zip(out.iter_mut()).enumerate() {
             *o = burn.and_then(|b| {
-                let mut apex = self.apex_at_burnout(t_0, ttw, &b);
+                let mut apex = self.apex_at_burnout(t_0[l], ttw[l], &b);
                 if flying[l] {
                     let (t_s, h_s, _) = std::mem::replace(&mut searches[l], Ok((0.0, 0.0, 0.0)))?;
                     apex.t_s = t_s;
@@ -247,15 +280,17 @@ impl FlightModel {
         }
     }
 
-    /// RK4 over the burn of `N` lanes from liftoff (segment `j0`, `tau0` into it) to burnout:
-    /// each lane's burnout, or its error. A lane that ends early (sinking, diverged, too stiff)
-    /// is parked on the pad with its air: its values are no longer used, and garbage (NaN after
-    /// a divergence) would take the slow path of every table lookup.
+    /// RK4 over the burn of `N` lanes of liftoff masses `m` from liftoff (segment `j0`,
+    /// `tau0[l]` into it) to burnout: each lane's burnout, or its error. With `shared` (all
+    /// masses equal) the steps and stage masses are computed once for all lanes. A lane that
+    /// ends early (sinking, diverged, too stiff) is parked on the pad with its air: its values
+    /// are no longer used, and garbage (NaN after a divergence) would take the slow path of
+    /// every table lookup.
     fn burn<const STANDARD_AIR: bool, K: StageKernel, const N: usize, R: Recorder>(
         &self,
         envs: &[Environment<'_, STANDARD_AIR>; N],
-        m: f64,
-        (j0, tau0): (usize, f64),
+        (m, shared): (&[f64; N], bool),
+        (j0, tau0): (usize, &[f64; N]),
         rec: &mut R,
     ) -> [Result<Burnout>; N] {
         let mut h = [0.0_f64; N];
@@ -268,34 +303,37 @@ impl FlightModel {
         let mut running = N;
         let kinks = self.kinks::<STANDARD_AIR>();
         let mut layer = [bracket(kinks.heights_m, 0.0); N];
-        for step in BurnSteps::new(&self.segments, m, self.mass_per_impulse, j0, tau0) {
-            let dt = step.dt;
-            let stages = |a: f64, b: f64| step.stages_between(a, b);
+        let steps = BurnSteps::new(
+            &self.segments,
+            (*m, shared),
+            self.mass_per_impulse,
+            (j0, *tau0),
+        );
+        for step in steps {
+            let (dt, dt_next) = (step.dt, step.dt_next);
             match K::AIR {
                 StageAir::Linearised => {
                     let (h0, v0) = (h, v);
-                    let dts = (&[dt; N], &[step.dt_next; N]);
-                    air.step(envs, (&mut h, &mut v), dts, step.stages);
-                    {
-                        for l in 0..N {
-                            if ended[l].is_none() {
-                                let start = (h0[l], v0[l]);
-                                (h[l], v[l]) = self.split_at_kinks(
-                                    (&envs[l], &kinks),
-                                    (&mut air, l),
-                                    (start, (h[l], v[l])),
-                                    (dt, step.dt_next),
-                                    &stages,
-                                    &mut layer[l],
-                                );
-                            }
+                    air.step(envs, (&mut h, &mut v), (&dt, &dt_next), |l| step.stages[l]);
+                    for l in 0..N {
+                        if ended[l].is_none() {
+                            let start = (h0[l], v0[l]);
+                            (h[l], v[l]) = self.split_at_kinks(
+                                (&envs[l], &kinks),
+                                (&mut air, l),
+                                (start, (h[l], v[l])),
+                                (dt[l], dt_next[l]),
+                                &|a, b| step.stages_between(l, a, b),
+                                &mut layer[l],
+                            );
                         }
                     }
                 }
                 StageAir::Constant => {
                     for l in 0..N {
                         if ended[l].is_none() {
-                            (h[l], v[l]) = envs[l].step_constant_air((h[l], v[l]), dt, step.stages);
+                            (h[l], v[l]) =
+                                envs[l].step_constant_air((h[l], v[l]), dt[l], step.stages[l]);
                         }
                     }
                 }
@@ -303,10 +341,12 @@ impl FlightModel {
                     for l in 0..N {
                         if ended[l].is_none() {
                             let start = (h[l], v[l]);
-                            let end = envs[l].step_exact(start, dt, step.stages);
+                            let end = envs[l].step_exact(start, dt[l], step.stages[l]);
                             (h[l], v[l]) = if kinks.crossed(&envs[l], start, end) {
                                 kinks
-                                    .split(&envs[l], (start, end), dt, &stages)
+                                    .split(&envs[l], (start, end), dt[l], &|a, b| {
+                                        step.stages_between(l, a, b)
+                                    })
                                     .unwrap_or(end)
                             } else {
                                 end
@@ -315,12 +355,12 @@ impl FlightModel {
                     }
                 }
             }
-            let end_mass = step.stages[2];
             for l in 0..N {
                 if ended[l].is_none() {
-                    let times = (step.t_begin, step.t_end);
+                    let times = (step.t_begin[l], step.t_end[l]);
+                    let end_mass = step.stages[l][2];
                     if let Some(end) =
-                        self.burn_check(&envs[l], &mut max[l], (h[l], v[l]), times, dt, end_mass)
+                        self.burn_check(&envs[l], &mut max[l], (h[l], v[l]), times, dt[l], end_mass)
                     {
                         ended[l] = Some(end);
                         running -= 1;
@@ -333,8 +373,9 @@ impl FlightModel {
             }
             if R::ON && ended[0].is_none() {
                 let env = &envs[0];
+                let end_mass = step.stages[0][2];
                 rec.push(Sample {
-                    time_s: step.t_end,
+                    time_s: step.t_end[0],
                     h_m: h[0],
                     v_m_s: v[0],
                     a_m_s2: env.accel(h[0], v[0], end_mass),
@@ -419,18 +460,18 @@ impl FlightModel {
     fn coast<const STANDARD_AIR: bool, K: StageKernel, const N: usize, R: Recorder>(
         &self,
         envs: &[Environment<'_, STANDARD_AIR>; N],
-        m0: f64,
+        m0: &[f64; N],
         (hb, vb): (&[f64; N], &[f64; N]),
         t_end: &[f64; N],
         n: u32,
         active: &[bool; N],
         rec: &mut R,
     ) -> [Result<((f64, f64), f64)>; N] {
-        let coast = StageMass::coast(m0);
+        let coast: [StageMass; N] = std::array::from_fn(|l| StageMass::coast(m0[l]));
         let mesh: [CoastMesh; N] = std::array::from_fn(|l| {
             if active[l] {
                 let kd = envs[l].air(hb[l], vb[l]).1;
-                let drag_time_s = m0 / (kd * vb[l].abs()).max(f64::MIN_POSITIVE);
+                let drag_time_s = m0[l] / (kd * vb[l].abs()).max(f64::MIN_POSITIVE);
                 CoastMesh::new(t_end[l] - self.burn_time_s, n, drag_time_s)
             } else {
                 CoastMesh::RESTING
@@ -444,7 +485,6 @@ impl FlightModel {
         let mut layer = h.map(|h| bracket(kinks.heights_m, h));
         let mut elapsed = 0.0;
         let mut max_v_dt = [0.0_f64; N];
-        let stages = |_: f64, _: f64| [coast; 3];
         for _ in 0..n {
             let dt_next = std::array::from_fn(|l| mesh[l].next(dt[l]));
             for l in 0..N {
@@ -453,7 +493,7 @@ impl FlightModel {
             match K::AIR {
                 StageAir::Linearised => {
                     let (h0, v0) = (h, v);
-                    air.step(envs, (&mut h, &mut v), (&dt, &dt_next), [coast; 3]);
+                    air.step(envs, (&mut h, &mut v), (&dt, &dt_next), |l| [coast[l]; 3]);
                     {
                         for l in 0..N {
                             (h[l], v[l]) = self.split_at_kinks(
@@ -461,7 +501,7 @@ impl FlightModel {
                                 (&mut air, l),
                                 ((h0[l], v0[l]), (h[l], v[l])),
                                 (dt[l], dt_next[l]),
-                                &stages,
+                                &|_, _| [coast[l]; 3],
                                 &mut layer[l],
                             );
                         }
@@ -470,10 +510,10 @@ impl FlightModel {
                 StageAir::Exact => {
                     for l in 0..N {
                         let start = (h[l], v[l]);
-                        let end = envs[l].step_exact(start, dt[l], [coast; 3]);
+                        let end = envs[l].step_exact(start, dt[l], [coast[l]; 3]);
                         (h[l], v[l]) = if kinks.crossed(&envs[l], start, end) {
                             kinks
-                                .split(&envs[l], (start, end), dt[l], &stages)
+                                .split(&envs[l], (start, end), dt[l], &|_, _| [coast[l]; 3])
                                 .unwrap_or(end)
                         } else {
                             end
@@ -482,7 +522,8 @@ impl FlightModel {
                 }
                 StageAir::Constant => {
                     for l in 0..N {
-                        (h[l], v[l]) = envs[l].step_constant_air((h[l], v[l]), dt[l], [coast; 3]);
+                        (h[l], v[l]) =
+                            envs[l].step_constant_air((h[l], v[l]), dt[l], [coast[l]; 3]);
                     }
                 }
             }
@@ -492,8 +533,8 @@ impl FlightModel {
                     time_s: self.burn_time_s + elapsed,
                     h_m: h[0],
                     v_m_s: v[0],
-                    a_m_s2: envs[0].accel(h[0], v[0], coast),
-                    mass_kg: m0,
+                    a_m_s2: envs[0].accel(h[0], v[0], coast[0]),
+                    mass_kg: m0[0],
                     mach: envs[0].mach(h[0], v[0]),
                 });
             }
@@ -661,14 +702,14 @@ impl FlightModel {
     fn apex_search<const STANDARD_AIR: bool, K: StageKernel, const N: usize>(
         &self,
         envs: &[Environment<'_, STANDARD_AIR>; N],
-        m0: f64,
+        m0: &[f64; N],
         (hb, vb): (&[f64; N], &[f64; N]),
         flying: [bool; N],
     ) -> [Result<ApexFound>; N] {
         if K::AIR == StageAir::Constant {
             return std::array::from_fn(|l| {
                 if flying[l] {
-                    self.exact_apex(&envs[l], m0, hb[l], vb[l])
+                    self.exact_apex(&envs[l], m0[l], hb[l], vb[l])
                 } else {
                     Ok((0.0, 0.0, 0.0))
                 }
@@ -683,7 +724,7 @@ impl FlightModel {
         });
         let mut t_end: [f64; N] = std::array::from_fn(|l| {
             if flying[l] {
-                self.coast_start(&envs[l], m0, hb[l], vb[l])
+                self.coast_start(&envs[l], m0[l], hb[l], vb[l])
             } else {
                 0.0
             }
@@ -710,7 +751,7 @@ impl FlightModel {
                 }
                 match end {
                     Err(e) => done[l] = Some(Err(e)),
-                    Ok(end) => match self.fine_next(&envs[l], m0, t_end[l], end, &mut last[l]) {
+                    Ok(end) => match self.fine_next(&envs[l], m0[l], t_end[l], end, &mut last[l]) {
                         FineStep::Again(next) => t_end[l] = next,
                         FineStep::Done(result) => done[l] = Some(result),
                     },
@@ -775,7 +816,7 @@ impl FlightModel {
         } else {
             let [end] = self.coast::<STANDARD_AIR, K, 1, Vec<Sample>>(
                 std::array::from_ref(env),
-                m0,
+                &[m0],
                 (&[h_b], &[v_b]),
                 &[t_fine],
                 self.steps.coast,

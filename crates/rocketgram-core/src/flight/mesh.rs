@@ -23,6 +23,14 @@ pub(super) struct Segment {
 }
 
 impl Segment {
+    /// The length of the segment's steps over the part after `start` (s into it), or `None`
+    /// if no length is left: a burn from liftoff at `start` takes no steps on this segment.
+    #[inline(always)]
+    pub(super) fn step_after(&self, start: f64) -> Option<f64> {
+        let dt = (self.dt - start) / f64::from(self.steps);
+        (dt > 0.0).then_some(dt)
+    }
+
     /// Thrust and delivered impulse at `tau` into the segment.
     #[inline(always)]
     pub(super) fn thrust_impulse(&self, tau: f64) -> (f64, f64) {
@@ -97,147 +105,178 @@ impl CoastMesh {
     }
 }
 
-/// One step of the burn ([`BurnSteps`]).
-pub(super) struct BurnStep<'a> {
-    /// The segment the step is on, the time into it where the step starts, and what the
-    /// stage masses need (liftoff mass, propellant per impulse).
+/// One step of the burn of `N` lanes ([`BurnSteps`]), all on the same segment.
+pub(super) struct BurnStep<'a, const N: usize> {
+    /// The segment the step is on, the time into it where each lane's step starts, and what
+    /// the stage masses need (liftoff masses, propellant per impulse).
     segment: &'a Segment,
-    tau: f64,
-    m: f64,
+    tau: [f64; N],
+    m: [f64; N],
     mass_per_impulse: f64,
-    /// Start and end of the step, s from ignition.
-    pub(super) t_begin: f64,
-    pub(super) t_end: f64,
-    /// Length of this step and of the one after it, s.
-    pub(super) dt: f64,
-    pub(super) dt_next: f64,
-    /// The stage masses at the start, middle and end of the step.
-    pub(super) stages: Stages,
+    /// Start and end of each lane's step, s from ignition.
+    pub(super) t_begin: [f64; N],
+    pub(super) t_end: [f64; N],
+    /// Length of each lane's step and of the one after it, s.
+    pub(super) dt: [f64; N],
+    pub(super) dt_next: [f64; N],
+    /// Each lane's stage masses at the start, middle and end of the step.
+    pub(super) stages: [Stages; N],
 }
 
-impl BurnStep<'_> {
-    /// The stage masses of the part of the step from `a` to `b` (s into the step).
-    pub(super) fn stages_between(&self, a: f64, b: f64) -> Stages {
+impl<const N: usize> BurnStep<'_, N> {
+    /// The stage masses of lane `l` over the part of its step from `a` to `b` (s into it).
+    pub(super) fn stages_between(&self, l: usize, a: f64, b: f64) -> Stages {
         let at = |x: f64| {
             self.segment
-                .stage_mass(self.m, self.mass_per_impulse, self.tau + x)
+                .stage_mass(self.m[l], self.mass_per_impulse, self.tau[l] + x)
         };
         [at(a), at(0.5 * (a + b)), at(b)]
     }
 }
 
-/// The steps of a burn from liftoff: `steps` equal steps on each segment (on the first, over
-/// the part after liftoff), the last ending exactly at the segment's end, so every breakpoint
-/// of the curve is a step boundary. Iterates step `k` of `n` on segment `j`.
-pub(super) struct BurnSteps<'a> {
+/// The steps of the burns of `N` lanes from liftoff: `steps` equal steps on each segment (on
+/// the first, over the part after liftoff), the last ending exactly at the segment's end, so
+/// every breakpoint of the curve is a step boundary. Iterates step `k` of `n` on segment `j`.
+///
+/// The lanes lift off on the same segment `j0` with steps left on it (so their burns take the
+/// same number of steps), each at its own time `tau0[l]` into it and with its own liftoff mass;
+/// lane `l`'s steps are those of a one-lane burn from its liftoff. With `shared` (all lanes of
+/// one mass, lifting off together) lane 0 is computed and copied to the others.
+pub(super) struct BurnSteps<'a, const N: usize> {
     segments: &'a [Segment],
-    /// Liftoff mass, kg.
-    m: f64,
+    /// Liftoff masses, kg.
+    m: [f64; N],
+    shared: bool,
     mass_per_impulse: f64,
     j: usize,
     k: u32,
     n: u32,
-    /// Where the steps of segment `j` start (s into it), their length, and the first step's
-    /// length after the segment.
-    start: f64,
-    dt: f64,
-    dt_after: f64,
-    /// The stage mass at the start of step `k`.
-    at_start: StageMass,
+    /// Where each lane's steps of segment `j` start (s into it), their length, and the first
+    /// step's length after the segment.
+    start: [f64; N],
+    dt: [f64; N],
+    dt_after: [f64; N],
+    /// Each lane's stage mass at the start of step `k`.
+    at_start: [StageMass; N],
 }
 
-impl<'a> BurnSteps<'a> {
-    /// The steps from liftoff on segment `j0`, `tau0` into it, for liftoff mass `m`.
+impl<'a, const N: usize> BurnSteps<'a, N> {
+    /// The steps from liftoff on segment `j0`, `tau0[l]` into it, for liftoff masses `m`
+    /// (all equal if `shared`).
     pub(super) fn new(
         segments: &'a [Segment],
-        m: f64,
+        (m, shared): ([f64; N], bool),
         mass_per_impulse: f64,
-        j0: usize,
-        tau0: f64,
+        (j0, tau0): (usize, [f64; N]),
     ) -> Self {
         let mut steps = Self {
             segments,
             m,
+            shared,
             mass_per_impulse,
             j: j0,
             k: 0,
             n: 0,
             start: tau0,
-            dt: 0.0,
-            dt_after: 0.0,
-            at_start: StageMass::coast(1.0),
+            dt: [0.0; N],
+            dt_after: [0.0; N],
+            at_start: [StageMass::coast(1.0); N],
         };
         steps.enter(j0, tau0);
         steps
     }
 
-    /// The step length after segment `j` (whose steps are `dt` long): that of segment `j + 1`,
-    /// or `dt` after the last one (the coast then starts afresh).
+    /// The lanes computed: lane 0 alone when all are the same.
     #[inline(always)]
-    fn first_step_after(&self, j: usize, dt: f64) -> f64 {
-        self.segments
-            .get(j + 1)
-            .map_or(dt, |s| s.dt / f64::from(s.steps))
+    fn computed(&self) -> usize {
+        if self.shared { 1 } else { N }
     }
 
-    /// Starts segment `j` at `start` into it (no steps if it has no length left).
+    /// Starts segment `j` at `start[l]` into it for lane `l` (no steps if lane 0 has no
+    /// length left; the lanes agree on that, see [`BurnSteps`]).
     #[inline(always)]
-    fn enter(&mut self, j: usize, start: f64) {
+    fn enter(&mut self, j: usize, start: [f64; N]) {
         self.j = j;
         self.k = 0;
         self.n = 0;
         let Some(s) = self.segments.get(j) else {
             return;
         };
-        let dt = (s.dt - start) / f64::from(s.steps);
-        if dt.is_nan() || dt <= 0.0 {
+        if s.step_after(start[0]).is_none() {
             return;
         }
         self.n = s.steps;
-        self.start = start;
-        self.dt = dt;
-        self.dt_after = self.first_step_after(j, dt);
-        self.at_start = s.stage_mass(self.m, self.mass_per_impulse, start);
+        for (l, &start) in start.iter().enumerate().take(self.computed()) {
+            let dt = s.step_after(start).unwrap_or(0.0);
+            self.start[l] = start;
+            self.dt[l] = dt;
+            // The step length after segment `j` (whose steps are `dt` long): that of segment
+            // `j + 1`, or `dt` after the last one (the coast then starts afresh).
+            self.dt_after[l] = self
+                .segments
+                .get(j + 1)
+                .map_or(dt, |next| next.dt / f64::from(next.steps));
+            self.at_start[l] = s.stage_mass(self.m[l], self.mass_per_impulse, start);
+        }
     }
 }
 
-impl<'a> Iterator for BurnSteps<'a> {
-    type Item = BurnStep<'a>;
+impl<'a, const N: usize> Iterator for BurnSteps<'a, N> {
+    type Item = BurnStep<'a, N>;
 
     #[inline(always)]
-    fn next(&mut self) -> Option<BurnStep<'a>> {
+    fn next(&mut self) -> Option<BurnStep<'a, N>> {
         while self.k == self.n {
             if self.j >= self.segments.len() {
                 return None;
             }
-            self.enter(self.j + 1, 0.0);
+            self.enter(self.j + 1, [0.0; N]);
         }
         let s: &'a Segment = &self.segments[self.j];
-        let (k, start, dt) = (self.k, self.start, self.dt);
-        let tau = start + f64::from(k) * dt;
-        let (tau_e, dt_next) = if k + 1 == s.steps {
-            (s.dt, self.dt_after)
-        } else {
-            (start + f64::from(k + 1) * dt, dt)
-        };
-        let end = s.stage_mass(self.m, self.mass_per_impulse, tau_e);
-        let stages = [
-            self.at_start,
-            s.stage_mass(self.m, self.mass_per_impulse, tau + 0.5 * dt),
-            end,
-        ];
-        self.at_start = end;
-        self.k += 1;
-        Some(BurnStep {
+        let k = self.k;
+        let mut step = BurnStep {
             segment: s,
-            tau,
+            tau: [0.0; N],
             m: self.m,
             mass_per_impulse: self.mass_per_impulse,
-            t_begin: s.t0 + tau,
-            t_end: s.t0 + tau_e,
-            dt,
-            dt_next,
-            stages,
-        })
+            t_begin: [0.0; N],
+            t_end: [0.0; N],
+            dt: [0.0; N],
+            dt_next: [0.0; N],
+            stages: [[StageMass::coast(1.0); 3]; N],
+        };
+        for l in 0..self.computed() {
+            let (start, dt) = (self.start[l], self.dt[l]);
+            let tau = start + f64::from(k) * dt;
+            let (tau_e, dt_next) = if k + 1 == s.steps {
+                (s.dt, self.dt_after[l])
+            } else {
+                (start + f64::from(k + 1) * dt, dt)
+            };
+            let end = s.stage_mass(self.m[l], self.mass_per_impulse, tau_e);
+            step.stages[l] = [
+                self.at_start[l],
+                s.stage_mass(self.m[l], self.mass_per_impulse, tau + 0.5 * dt),
+                end,
+            ];
+            self.at_start[l] = end;
+            step.tau[l] = tau;
+            step.t_begin[l] = s.t0 + tau;
+            step.t_end[l] = s.t0 + tau_e;
+            step.dt[l] = dt;
+            step.dt_next[l] = dt_next;
+        }
+        if self.shared {
+            for l in 1..N {
+                step.tau[l] = step.tau[0];
+                step.t_begin[l] = step.t_begin[0];
+                step.t_end[l] = step.t_end[0];
+                step.dt[l] = step.dt[0];
+                step.dt_next[l] = step.dt_next[0];
+                step.stages[l] = step.stages[0];
+            }
+        }
+        self.k += 1;
+        Some(step)
     }
 }

@@ -258,17 +258,17 @@ impl FlightModel {
         }
     }
 
-    /// The apexes of `N` validated rockets of liftoff mass `m` and site drag parameters `ks`
+    /// The apexes of `N` validated rockets of liftoff masses `m` and site drag parameters `ks`
     /// (the closed form for `fm`, else [`Self::fly`] compiled for the model's air), with the
     /// trajectory of a single flight recorded into `rec`.
     fn fly_validated<const N: usize, R: Recorder>(
         &self,
-        m: f64,
+        m: [f64; N],
         ks: [f64; N],
         rec: &mut R,
     ) -> [Result<Apex>; N] {
         match self.model {
-            Model::Fm => std::array::from_fn(|l| Ok(self.fm_apex(m, ks[l]))),
+            Model::Fm => std::array::from_fn(|l| Ok(self.fm_apex(m[l], ks[l]))),
             Model::Curve => {
                 let envs = ks.map(|k| self.environment::<false>(k));
                 self.fly_in(&envs, m, rec)
@@ -285,7 +285,7 @@ impl FlightModel {
     fn fly_in<const STANDARD_AIR: bool, const N: usize, R: Recorder>(
         &self,
         envs: &[Environment<'_, STANDARD_AIR>; N],
-        m: f64,
+        m: [f64; N],
         rec: &mut R,
     ) -> [Result<Apex>; N] {
         match envs[0].stage_air() {
@@ -307,7 +307,7 @@ impl FlightModel {
     pub fn apex(&self, liftoff_mass_kg: f64, k_site_kg_m: f64) -> Result<Apex> {
         self.check_mass(liftoff_mass_kg)?;
         check_k(k_site_kg_m)?;
-        let [apex] = self.fly_validated(liftoff_mass_kg, [k_site_kg_m], &mut ());
+        let [apex] = self.fly_validated([liftoff_mass_kg], [k_site_kg_m], &mut ());
         apex
     }
 
@@ -323,18 +323,35 @@ impl FlightModel {
         liftoff_mass_kg: f64,
         ks: [f64; N],
     ) -> [Result<Apex>; N] {
-        let m = liftoff_mass_kg;
-        if self.check_mass(m).is_ok() && ks.iter().all(|&k| check_k(k).is_ok()) {
-            self.fly_validated(m, ks, &mut ())
+        self.apex_lanes_of([liftoff_mass_kg; N], ks)
+    }
+
+    /// The apexes of `N` rockets of liftoff masses `masses` and site drag parameters `ks`,
+    /// integrated in lockstep where their burns take the same steps (they lift off on the same
+    /// thrust segment, which holds for all but the heaviest rockets of a chart), else one by
+    /// one: each lane with its own liftoff, burn steps, stage masses, drag, coast steps and
+    /// Newton iterations. Every lane is bit-identical to [`FlightModel::apex`] for its
+    /// `(m, K)` (test `lanes_of_different_masses_are_bit_identical_to_single_apex_calls`).
+    ///
+    /// # Errors
+    /// Per lane, as [`FlightModel::apex`].
+    pub fn apex_lanes_of<const N: usize>(
+        &self,
+        masses: [f64; N],
+        ks: [f64; N],
+    ) -> [Result<Apex>; N] {
+        let valid = |l: usize| self.check_mass(masses[l]).is_ok() && check_k(ks[l]).is_ok();
+        if (0..N).all(valid) {
+            self.fly_validated(masses, ks, &mut ())
         } else {
-            ks.map(|k| self.apex(m, k))
+            std::array::from_fn(|l| self.apex(masses[l], ks[l]))
         }
     }
 
-    /// The apexes of many rockets `(masses[i], ks[i])` in parallel (rayon's current pool):
-    /// rockets of equal mass are integrated in lockstep lanes of [`BATCH_LANES`], the rest one by
-    /// one. Each result is bit-identical to [`FlightModel::apex`] of its rocket (lanes are, see
-    /// [`FlightModel::apex_lanes`]; test `batch_apexes_equal_single_calls`).
+    /// The apexes of many rockets `(masses[i], ks[i])` in parallel (rayon's current pool), in
+    /// lockstep lanes of [`BATCH_LANES`] rockets of neighbouring masses
+    /// ([`FlightModel::apex_lanes_of`]). Each result is bit-identical to [`FlightModel::apex`]
+    /// of its rocket (test `batch_apexes_equal_single_calls`).
     ///
     /// # Errors
     /// [`Error::InvalidConfig`] if the two slices differ in length; per rocket, as
@@ -353,34 +370,27 @@ impl FlightModel {
         }
         let mut order: Vec<usize> = (0..masses.len()).collect();
         order.sort_by(|&a, &b| masses[a].total_cmp(&masses[b]));
-        // Runs of bitwise-equal masses, cut into chunks of at most BATCH_LANES rockets.
-        let mut chunks: Vec<&[usize]> = Vec::new();
-        let mut start = 0;
-        for i in 1..=order.len() {
-            let run_ends = i == order.len()
-                || masses[order[i]].to_bits() != masses[order[start]].to_bits()
-                || i - start == BATCH_LANES;
-            if run_ends {
-                chunks.push(&order[start..i]);
-                start = i;
-            }
-        }
-        let mut solved: Vec<(usize, Result<Apex>)> = chunks
-            .par_iter()
+        let mut solved: Vec<(usize, Result<Apex>)> = order
+            .par_chunks(BATCH_LANES)
             .flat_map_iter(|chunk| {
-                let m = masses[chunk[0]];
-                let results: Vec<Result<Apex>> = if chunk.len() == 1 {
-                    vec![self.apex(m, ks[chunk[0]])]
-                } else {
-                    // A short chunk repeats its last K; the copies are dropped.
-                    let lane_ks: [f64; BATCH_LANES] =
-                        std::array::from_fn(|l| ks[chunk[l.min(chunk.len() - 1)]]);
-                    self.apex_lanes(m, lane_ks)
-                        .into_iter()
-                        .take(chunk.len())
-                        .collect()
+                // A last, shorter chunk takes as many lanes as it has rockets.
+                let lanes = |rockets: &[usize]| -> Vec<Result<Apex>> {
+                    match *rockets {
+                        [i] => vec![self.apex(masses[i], ks[i])],
+                        [a, b] => self
+                            .apex_lanes_of([a, b].map(|i| masses[i]), [a, b].map(|i| ks[i]))
+                            .into(),
+                        [a, b, c] => self
+                            .apex_lanes_of([a, b, c].map(|i| masses[i]), [a, b, c].map(|i| ks[i]))
+                            .into(),
+                        _ => {
+                            let all: [usize; BATCH_LANES] = std::array::from_fn(|l| rockets[l]);
+                            self.apex_lanes_of(all.map(|i| masses[i]), all.map(|i| ks[i]))
+                                .into()
+                        }
+                    }
                 };
-                chunk.iter().copied().zip(results)
+                chunk.iter().copied().zip(lanes(chunk))
             })
             .collect();
         solved.sort_unstable_by_key(|(i, _)| *i);
@@ -402,8 +412,8 @@ impl FlightModel {
                 self.fm_trajectory(m, k, &apex, &mut samples);
                 [Ok(apex)]
             }
-            (_, true) => self.fly_validated(m, [k], &mut samples),
-            (_, false) => self.fly_validated(m, [k], &mut ()),
+            (_, true) => self.fly_validated([m], [k], &mut samples),
+            (_, false) => self.fly_validated([m], [k], &mut ()),
         };
         let apex = apex?;
         let flies = apex.status == FlightStatus::Apex;

@@ -133,14 +133,15 @@ impl<const N: usize> StepAir<N> {
     /// the method's own order `O(dt^4)`, and the result stays a smooth function of the inputs;
     /// the error bound of the whole flight is that of [`super::Steps::default`]. The lanes'
     /// arithmetic runs in plain loops over arrays (partly vectorised), the table lookups lane
-    /// by lane; `air` is updated for the next step, `dt_next` long.
+    /// by lane; `air` is updated for the next step, `dt_next` long. `stages(l)` are lane `l`'s
+    /// stage masses.
     #[inline(always)]
     pub(super) fn step<const STANDARD_AIR: bool>(
         &mut self,
         envs: &[Environment<'_, STANDARD_AIR>; N],
         (h, v): (&mut [f64; N], &mut [f64; N]),
         (dt, dt_next): (&[f64; N], &[f64; N]),
-        [start, mid, end]: Stages,
+        stages: impl Fn(usize) -> Stages,
     ) {
         let acc = acceleration;
         let at = |a: &LinearAirLanes<N>, l: usize, x: f64| {
@@ -149,6 +150,7 @@ impl<const N: usize> StepAir<N> {
         };
         let (mut z_mid, mut z_end) = ([0.0; N], [0.0; N]);
         for l in 0..N {
+            let [start, mid, end] = stages(l);
             let (h0, v0, dt, hd) = (h[l], v[l], dt[l], 0.5 * dt[l]);
             let k1 = acc(self.start[l], start, v0);
             let h_pred = (dt * v0 + (hd * dt) * k1) + h0;
