@@ -1,11 +1,12 @@
 #!/usr/bin/env python3
-"""rocketgram side by side with a SciPy reference and RocketPy, in one run (issue 6).
+"""rocketgram side by side with a SciPy reference and RocketPy, in one run (issues 6 and 15).
 
 For the same vertical flights of real ThrustCurve.org motors this computes the apogee height
 and the time to apogee with
 
-1. rocketgram's Python API (``rocketgram.flight``, ``atmosphere`` model), timed per call and,
-   for its batch throughput, over a 64 x 64 ``rocketgram.surface``;
+1. rocketgram's Python API, ``atmosphere`` model, timed three ways: ``rocketgram.flight`` per
+   call; ``rocketgram.flights`` over an array of 10,000 rockets scattered around the rocket, per
+   rocket; ``rocketgram.surface`` over its 64 x 64 grid, per apex;
 2. a straightforward SciPy reference written here from ``physics.md`` alone: ``solve_ivp``
    (DOP853, rtol 1e-10) over every linear thrust segment, mass in proportion to the delivered
    impulse, the U.S. Standard Atmosphere 1976 (density written out below, not rocketgram's),
@@ -14,9 +15,12 @@ and the time to apogee with
    a rocket with a constant drag coefficient and no aerodynamic surfaces, a vertical rail and
    ``terminate_on_apogee=True``, in its "3 DOF" (point mass) and default "6 DOF" modes.
 
-It prints one table and exits with status 1 if rocketgram and the reference disagree by more
-than 1e-6 relative in either number. ``benches/COMPARE.md`` lists the modelling differences to
-RocketPy that cannot be removed. Run from the repository root::
+It prints the date, the machine and its load average before and after, an agreement table and
+a timing table with the ratios to each of rocketgram's three times, and exits with status 1 if
+rocketgram and the reference disagree by more than 1e-6 relative in either number, or if
+``rocketgram.flights`` differs in any bit from ``rocketgram.flight`` for the same rocket.
+``benches/COMPARE.md`` lists the modelling differences to RocketPy that cannot be removed. Run
+from the repository root::
 
     pip install ".[compare]"      # SciPy and RocketPy (development dependencies)
     python3 benches/compare.py    # or --quick: one motor, one rocket
@@ -30,12 +34,15 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import platform
 import statistics
 import sys
+import textwrap
 import time
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from datetime import datetime, timezone
 from functools import partial
 from importlib.metadata import version
 from pathlib import Path
@@ -50,6 +57,8 @@ REPO = Path(__file__).resolve().parents[1]
 
 #: Relative agreement required between rocketgram and the SciPy reference.
 TOLERANCE = 1e-6
+#: Width of the printed paragraphs.
+WIDTH = 96
 
 # ---------------------------------------------------------------------------------------------
 # U.S. Standard Atmosphere 1976 and gravity, from dissertation-digest.md §1.2-1.6 and §1.3
@@ -421,12 +430,20 @@ def catalog_dir() -> Path:
 
 def median_seconds(fn: Callable[[], object], repeats: int) -> float:
     """Median wall time of ``repeats`` calls, s."""
-    times = []
+    return median_wall_and_cpu(fn, repeats)[0]
+
+
+def median_wall_and_cpu(fn: Callable[[], object], repeats: int) -> tuple[float, float]:
+    """Median wall time and median CPU time (all of the process's threads) of ``repeats`` calls,
+    s."""
+    walls, cpus = [], []
     for _ in range(repeats):
+        cpu = time.process_time()
         start = time.perf_counter()
         fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        walls.append(time.perf_counter() - start)
+        cpus.append(time.process_time() - cpu)
+    return statistics.median(walls), statistics.median(cpus)
 
 
 def rocketgram_apex(motor: rocketgram.Motor, rocket: Rocket) -> Apex:
@@ -442,6 +459,70 @@ def rocketgram_apex(motor: rocketgram.Motor, rocket: Rocket) -> Apex:
     if r.status != "apex":
         raise RuntimeError(f"{rocket.name}: rocketgram status {r.status}")
     return Apex(h_s=r.h_s, t_s=r.t_s)
+
+
+#: Rockets in the ``rocketgram.flights`` array flown around each rocket.
+ARRAY_ROCKETS = 10_000
+#: Their scatter: liftoff mass uniform within +-5 %, Cd within +-10 % of the rocket's.
+ARRAY_MASS_SPREAD, ARRAY_CD_SPREAD = 0.05, 0.10
+#: Indices of the array, besides the rocket itself at 0, that are checked against single calls.
+ARRAY_CHECKED = (1, ARRAY_ROCKETS // 2, ARRAY_ROCKETS - 1)
+
+
+def scattered_rockets(rocket: Rocket) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """Masses and drag coefficients of ``ARRAY_ROCKETS`` rockets scattered around ``rocket`` (as
+    Monte Carlo samples are; a fixed seed), the rocket itself first. All masses differ, so
+    ``rocketgram.flights`` flies them one by one, not in equal-mass lockstep lanes."""
+    rng = np.random.default_rng(15)
+    masses = rocket.mass_kg * rng.uniform(
+        1 - ARRAY_MASS_SPREAD, 1 + ARRAY_MASS_SPREAD, ARRAY_ROCKETS
+    )
+    cds = rocket.cd * rng.uniform(1 - ARRAY_CD_SPREAD, 1 + ARRAY_CD_SPREAD, ARRAY_ROCKETS)
+    masses[0], cds[0] = rocket.mass_kg, rocket.cd
+    return masses, cds
+
+
+def rocketgram_array(
+    motor: rocketgram.Motor,
+    rocket: Rocket,
+    masses: npt.NDArray[np.float64],
+    cds: npt.NDArray[np.float64],
+) -> rocketgram.Flights:
+    """``rocketgram.flights`` of the rockets ``(masses[i], cds[i])`` of the rocket's diameter
+    at its site, ``atmosphere`` model: one call of the public API."""
+    return rocketgram.flights(
+        motor,
+        mass=masses,
+        diameter=rocket.diameter_m,
+        cd=cds,
+        site_altitude=rocket.site_altitude_m,
+        model="atmosphere",
+    )
+
+
+def array_equals_single_flights(
+    motor: rocketgram.Motor,
+    rocket: Rocket,
+    masses: npt.NDArray[np.float64],
+    cds: npt.NDArray[np.float64],
+    array: rocketgram.Flights,
+) -> bool:
+    """Whether the array's apogee and time to apogee equal, bit for bit, ``rocketgram.flight`` of
+    the same rocket at index 0 (the rocket itself) and at ``ARRAY_CHECKED``."""
+    for i in (0, *ARRAY_CHECKED):
+        single = rocketgram_apex(
+            motor,
+            Rocket(
+                rocket.name,
+                float(masses[i]),
+                rocket.diameter_m,
+                float(cds[i]),
+                rocket.site_altitude_m,
+            ),
+        )
+        if (float(array.h_s[i]), float(array.t_s[i])) != (single.h_s, single.t_s):
+            return False
+    return True
 
 
 def rel(a: float, ref: float) -> float:
@@ -462,7 +543,8 @@ def fmt_ratio(ratio: float) -> str:
 
 @dataclass
 class Result:
-    """Everything measured for one flight; ``None`` where a tool was not run."""
+    """Everything measured for one flight; ``None`` where a tool was not run. Times are s per
+    flight (per rocket of the array, per apex of the surface)."""
 
     motor: str
     rocket: str
@@ -470,22 +552,34 @@ class Result:
     rg: Apex
     rp: Apex | None
     rp_tight: Apex | None
+    #: ``rocketgram.flight``, repeated on one motor object (its prepared model cached).
     rg_s: float
-    surface_s: float | None
+    #: ``rocketgram.flight`` right after a call at another site, so it prepares the flight
+    #: model (the density table is shared, see ``CallCosts.new_offset_s``).
+    rg_cold_s: float
+    #: ``rocketgram.flights`` over the scattered array: wall time and CPU time of all threads.
+    array_s: float
+    array_cpu_s: float
+    #: The array's values equal ``rocketgram.flight``'s bit for bit.
+    array_equal: bool
+    #: ``rocketgram.surface`` 64 x 64 at the rocket's site: wall time and CPU time.
+    surface_s: float
+    surface_cpu_s: float
     ref_s: float
     rp_s: float | None
     rp6_s: float | None
     #: RocketPy needed a limited step (see ``measure``): default-tolerance run, rtol 1e-10 run.
     limited: tuple[bool, bool] = (False, False)
 
-    def cells(self) -> list[str]:
+    def rocketgram_times(self) -> tuple[float, float, float]:
+        """rocketgram's three times: single flight, array per rocket, surface per apex."""
+        return self.rg_s, self.array_s, self.surface_s
+
+    def agreement_cells(self) -> list[str]:
         def d(a: Apex | None, which: str) -> str:
             if a is None:
                 return "-"
             return f"{rel(getattr(a, which), getattr(self.ref, which)):+.1e}"
-
-        def opt(x: float | None, f: Callable[[float], str]) -> str:
-            return "-" if x is None else f(x)
 
         return [
             self.motor,
@@ -502,18 +596,31 @@ class Result:
             d(self.rp, "t_s"),
             d(self.rp_tight, "h_s") + ("!" if self.limited[1] else ""),
             d(self.rp_tight, "t_s"),
+        ]
+
+    def timing_cells(self) -> list[str]:
+        def opt(x: float | None) -> str:
+            return "-" if x is None else fmt_time(x)
+
+        ratios = [
+            "-" if other is None else fmt_ratio(other / rg)
+            for other in (self.ref_s, self.rp_s, self.rp6_s)
+            for rg in self.rocketgram_times()
+        ]
+        return [
+            self.motor,
+            self.rocket,
             fmt_time(self.rg_s),
-            opt(self.surface_s, fmt_time),
+            fmt_time(self.array_s),
+            fmt_time(self.surface_s),
             fmt_time(self.ref_s),
-            opt(self.rp_s, fmt_time),
-            opt(self.rp6_s, fmt_time),
-            fmt_ratio(self.ref_s / self.rg_s),
-            opt(self.rp_s, lambda x: fmt_ratio(x / self.rg_s)),
-            opt(self.rp6_s, lambda x: fmt_ratio(x / self.rg_s)),
+            opt(self.rp_s),
+            opt(self.rp6_s),
+            *ratios,
         ]
 
 
-HEADER = [
+AGREEMENT_HEADER = [
     "motor",
     "rocket",
     "SciPy h m",
@@ -528,31 +635,46 @@ HEADER = [
     "RP dt",
     "RP* dh",
     "RP* dt",
-    "rg/flight",
-    "rg/apex batch",
-    "SciPy/flight",
-    "RP/flight",
-    "RP6/flight",
-    "SciPy/rg",
-    "RP/rg",
-    "RP6/rg",
 ]
 
-LEGEND = """\
-rg = rocketgram.flight (atmosphere model); rg/apex batch = rocketgram.surface 64x64 over the
-motor's default (m, K) ranges, wall time per apex on all cores. SciPy = the reference
-(solve_ivp DOP853, rtol 1e-10). RP = RocketPy 3 DOF at its default tolerances (LSODA, rtol
-1e-6), RP* = the same at rtol 1e-10, RP6 = RocketPy's default 6 DOF mode (same apogee as 3 DOF
-here). dh, dt: relative to SciPy. Times: median wall time of one call ({rg} repeats for
-rocketgram, {ref} for SciPy, {rp} for RocketPy's Flight(); RocketPy's Motor/Rocket setup is not
-counted). x/rg: time per flight over rocketgram's. !: with its default steps RocketPy never
-left the rail (its first step passed over the burn); that run limits max_time_step to t_B/10.
-The SciPy reference steps onto every thrust point instead; rocketgram's fixed steps do too."""
+#: rocketgram's three times, in the order of ``Result.rocketgram_times``.
+RG_TIMES = ("F", "A", "G")
+
+TIMING_HEADER = [
+    "motor",
+    "rocket",
+    "F",
+    "A",
+    "G",
+    "SciPy",
+    "RP",
+    "RP6",
+    *(f"{tool}/{rg}" for tool in ("SciPy", "RP", "RP6") for rg in RG_TIMES),
+]
+
+AGREEMENT_LEGEND = """\
+rg = rocketgram.flight (atmosphere model); SciPy = the reference (solve_ivp DOP853, rtol
+1e-10); RP = RocketPy 3 DOF at its default tolerances (LSODA, rtol 1e-6), RP* = the same at
+rtol 1e-10. dh, dt: relative to SciPy. !: with its default steps RocketPy never left the rail
+(its first step passed over the burn); that run limits max_time_step to t_B/10. The SciPy
+reference steps onto every thrust point instead; rocketgram's fixed steps do too."""
+
+TIMING_LEGEND = """\
+Wall time per flight. F = rocketgram.flight, median of {rg} calls on one Motor object (the
+flight model prepared for the site is cached after the first call); A = rocketgram.flights over
+{n:,} rockets scattered around the rocket (mass +-{dm:.0%}, Cd +-{dcd:.0%}, uniform, all masses
+distinct, so no equal-mass lanes), the call's median over {arr} calls divided by {n:,} (the
+arrays are made before; the call's conversions are timed); G = rocketgram.surface 64x64 over the
+motor's default (m, K) ranges at the rocket's site (each mass's 64 values of K flown in lockstep
+lanes), the call's median over 5 calls divided by 4,096. A and G use every core ({cpus}), F and
+the others on one. SciPy = the reference (median of {ref}); RP, RP6 = RocketPy's Flight() in 3
+DOF and its default 6 DOF mode (same apogee as 3 DOF here), median of {rp}, its Motor and Rocket
+setup not counted. X/F, X/A, X/G: time per flight of X over rocketgram's."""
 
 
-def print_table(results: Sequence[Result]) -> None:
-    table = [HEADER] + [r.cells() for r in results]
-    widths = [max(len(line[i]) for line in table) for i in range(len(HEADER))]
+def print_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> None:
+    table = [list(header)] + [list(r) for r in rows]
+    widths = [max(len(line[i]) for line in table) for i in range(len(header))]
 
     def line(cells: Sequence[str]) -> str:
         padded = (
@@ -560,7 +682,7 @@ def print_table(results: Sequence[Result]) -> None:
         )
         return "| " + " | ".join(padded) + " |"
 
-    print(line(HEADER))
+    print(line(header))
     print(
         "|"
         + "|".join("-" * (w + 2) if i < 2 else "-" * (w + 1) + ":" for i, w in enumerate(widths))
@@ -579,6 +701,8 @@ class Repeats:
     """How many timed calls per tool."""
 
     rocketgram: int
+    cold: int
+    array: int
     reference: int
     rocketpy: int
 
@@ -589,25 +713,41 @@ def measure(
     rocket: Rocket,
     runner: RocketPyRunner | None,
     repeats: Repeats,
-    with_surface: bool,
 ) -> tuple[Result, float]:
     """Every tool on one flight; also the reference's own rtol 1e-10 vs 1e-12 deviation."""
     rg = rocketgram_apex(motor, rocket)
     rg_s = median_seconds(lambda: rocketgram_apex(motor, rocket), repeats.rocketgram)
+    elsewhere = Rocket(
+        rocket.name, rocket.mass_kg, rocket.diameter_m, rocket.cd, rocket.site_altitude_m + 1.0
+    )
+    cold = []
+    for _ in range(repeats.cold):
+        rocketgram_apex(motor, elsewhere)
+        cold.append(median_seconds(lambda: rocketgram_apex(motor, rocket), 1))
+    rg_cold_s = statistics.median(cold)
+
+    masses, cds = scattered_rockets(rocket)
+    array = rocketgram_array(motor, rocket, masses, cds)
+    array_equal = array_equals_single_flights(motor, rocket, masses, cds, array)
+    array_s, array_cpu_s = (
+        t / ARRAY_ROCKETS
+        for t in median_wall_and_cpu(
+            lambda: rocketgram_array(motor, rocket, masses, cds), repeats.array
+        )
+    )
+
+    def grid() -> object:
+        return rocketgram.surface(
+            motor, grid=64, site_altitude=rocket.site_altitude_m, model="atmosphere"
+        )
+
+    surface_s, surface_cpu_s = (t / (64 * 64) for t in median_wall_and_cpu(grid, 5))
+
     curve = (motor.time_s, motor.thrust_n, motor.propellant_mass_kg)
     ref = reference_apex(*curve, rocket)
     ref_s = median_seconds(lambda: reference_apex(*curve, rocket), repeats.reference)
     finer = reference_apex(*curve, rocket, rtol=1e-12, atol=1e-14)
     self_check = max(abs(rel(finer.h_s, ref.h_s)), abs(rel(finer.t_s, ref.t_s)))
-    surface_s = None
-    if with_surface:
-
-        def grid() -> object:
-            return rocketgram.surface(
-                motor, grid=64, site_altitude=rocket.site_altitude_m, model="atmosphere"
-            )
-
-        surface_s = median_seconds(grid, 5) / (64 * 64)
     rp = rp_tight = rp_s = rp6_s = None
     limited = (False, False)
     if runner is not None:
@@ -636,20 +776,122 @@ def measure(
         rp_tight, max_step_tight = fly("3 DOF", rtol=1e-10)
         limited = (max_step is not None, max_step_tight is not None)
     result = Result(
-        case.label,
-        rocket.name,
-        ref,
-        rg,
-        rp,
-        rp_tight,
-        rg_s,
-        surface_s,
-        ref_s,
-        rp_s,
-        rp6_s,
-        limited,
+        motor=case.label,
+        rocket=rocket.name,
+        ref=ref,
+        rg=rg,
+        rp=rp,
+        rp_tight=rp_tight,
+        rg_s=rg_s,
+        rg_cold_s=rg_cold_s,
+        array_s=array_s,
+        array_cpu_s=array_cpu_s,
+        array_equal=array_equal,
+        surface_s=surface_s,
+        surface_cpu_s=surface_cpu_s,
+        ref_s=ref_s,
+        rp_s=rp_s,
+        rp6_s=rp6_s,
+        limited=limited,
     )
     return result, self_check
+
+
+def cpu_model() -> str:
+    """The CPU's model name from ``/proc/cpuinfo`` (Linux), else what ``platform`` knows."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text(encoding="utf-8").splitlines():
+            key, _, value = line.partition(":")
+            if key.strip() == "model name":
+                return value.strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def load_average() -> str:
+    """The 1, 5 and 15 minute load averages, or ``unknown`` where the system has none."""
+    try:
+        return ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        return "unknown"
+
+
+@dataclass(frozen=True)
+class CallCosts:
+    """What one ``rocketgram.flight`` call costs besides the integration, s."""
+
+    #: The closed-form ``fm`` model: the call and its conversions, no integration.
+    closed_form_s: float
+    #: An ``atmosphere`` call at a temperature offset not met before: it also fits the density
+    #: table (shared by every model of that offset afterwards).
+    new_offset_s: float
+
+
+def new_offset_seconds(motor: rocketgram.Motor, rocket: Rocket, calls: int) -> float:
+    """Median time of ``rocketgram.flight`` of ``rocket`` at ``calls`` temperature offsets not
+    used before in this process: 1e-9 K apart, which moves the J350W apogee by about 1e-12
+    relative per step, but each offset is a new key of the density-table cache."""
+    times = []
+    for i in range(calls):
+
+        def call(offset: float = (i + 1) * 1e-9) -> object:
+            return rocketgram.flight(
+                motor,
+                mass=rocket.mass_kg,
+                diameter=rocket.diameter_m,
+                cd=rocket.cd,
+                site_altitude=rocket.site_altitude_m,
+                temperature_offset=offset,
+                model="atmosphere",
+            )
+
+        times.append(median_seconds(call, 1))
+    return statistics.median(times)
+
+
+def print_summary(results: Sequence[Result], costs: CallCosts, self_check: float) -> None:
+    """Geometric means of the ratios, throughputs, per-call costs, the reference's check."""
+    tools: list[tuple[str, Callable[[Result], float | None]]] = [
+        ("SciPy", lambda r: r.ref_s),
+        ("RP", lambda r: r.rp_s),
+        ("RP6", lambda r: r.rp6_s),
+    ]
+    means = []
+    for name, time_of in tools:
+        per_rg = []
+        for k, rg in enumerate(RG_TIMES):
+            ratios = [t / r.rocketgram_times()[k] for r in results if (t := time_of(r))]
+            if ratios:
+                per_rg.append(f"{name}/{rg} {fmt_ratio(geometric_mean(ratios))}")
+        if per_rg:
+            means.append(", ".join(per_rg))
+
+    def span(values: Sequence[float], f: Callable[[float], str] = fmt_time) -> str:
+        lo, hi = f(min(values)), f(max(values))
+        return lo if lo == hi else f"{lo} to {hi}"
+
+    paragraphs = [
+        f"Geometric means over {len(results)} flights: {'; '.join(means)}.",
+        (
+            f"rocketgram per flight: F {span([r.rg_s for r in results])}; "
+            f"A {span([r.array_s for r in results])} "
+            f"(CPU time of all threads {span([r.array_cpu_s for r in results])}); "
+            f"G {span([r.surface_s for r in results])} "
+            f"(CPU {span([r.surface_cpu_s for r in results])}). Flights per second: "
+            f"A {span([1 / r.array_s for r in results], lambda x: f'{x:,.0f}')}, "
+            f"G {span([1 / r.surface_s for r in results], lambda x: f'{x:,.0f}')}."
+        ),
+        (
+            "rocketgram.flight besides the integration: the closed-form fm model (the call alone) "
+            f"{fmt_time(costs.closed_form_s)}; a call at another site than the last (prepares "
+            f"the flight model) {span([r.rg_cold_s for r in results])}; a call at a temperature "
+            f"offset not met before (also fits the density table) {fmt_time(costs.new_offset_s)}."
+        ),
+        f"SciPy reference rtol 1e-10 vs 1e-12: {self_check:.1e} relative at worst.",
+    ]
+    for text in paragraphs:
+        print(textwrap.fill(text, WIDTH))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -664,27 +906,31 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.quick:
         j350 = next(c for c in CASES if c.label == "J350W")
         cases = (Case(j350.label, j350.file, j350.rockets[:1]),)
-    repeats = Repeats(200, 1, 1) if args.quick else Repeats(2000, 3, 3)
+    repeats = Repeats(200, 20, 2, 1, 1) if args.quick else Repeats(2000, 200, 5, 3, 3)
 
     packages = ["rocketgram", "scipy", "numpy"] + ([] if args.no_rocketpy else ["rocketpy"])
+    print(datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"))
+    print(
+        f"Machine: {cpu_model()}, {os.cpu_count()} CPUs, {platform.system()} "
+        f"{platform.release()}; load average before (1, 5, 15 min): {load_average()}"
+    )
     print(
         ", ".join(f"{p} {version(p)}" for p in packages)
-        + f", Python {sys.version.split()[0]}, {os.cpu_count()} CPUs; catalogue {catalog}"
+        + f", Python {sys.version.split()[0]}; catalogue {catalog}"
     )
     results: list[Result] = []
     self_check = 0.0
-    overhead_s = 0.0
+    costs: CallCosts | None = None
     for case in cases:
         path = catalog / case.file
         motor = rocketgram.read_motor_file(path)
         runner = None if args.no_rocketpy else RocketPyRunner(path, motor)
-        for k, rocket in enumerate(case.rockets):
-            result, check = measure(case, motor, rocket, runner, repeats, with_surface=k == 0)
+        for rocket in case.rockets:
+            result, check = measure(case, motor, rocket, runner, repeats)
             results.append(result)
             self_check = max(self_check, check)
-        if not overhead_s:
+        if costs is None:
             first = case.rockets[0]
-
             closed_form = partial(
                 rocketgram.flight,
                 motor,
@@ -693,40 +939,52 @@ def main(argv: Sequence[str] | None = None) -> int:
                 cd=first.cd,
                 model="fm",
             )
-            overhead_s = median_seconds(closed_form, repeats.rocketgram)
+            costs = CallCosts(
+                closed_form_s=median_seconds(closed_form, repeats.rocketgram),
+                new_offset_s=new_offset_seconds(motor, first, repeats.cold),
+            )
     print()
-    print_table(results)
+    print_table(AGREEMENT_HEADER, [r.agreement_cells() for r in results])
     print()
-    print(LEGEND.format(rg=repeats.rocketgram, ref=repeats.reference, rp=repeats.rocketpy))
-    means = [f"SciPy/rg {fmt_ratio(geometric_mean([r.ref_s / r.rg_s for r in results]))}"]
-    if not args.no_rocketpy:
-        means.append(
-            f"RP/rg {fmt_ratio(geometric_mean([r.rp_s / r.rg_s for r in results if r.rp_s]))}"
-        )
-        means.append(
-            f"RP6/rg {fmt_ratio(geometric_mean([r.rp6_s / r.rg_s for r in results if r.rp6_s]))}"
-        )
-    batch = {r.motor: r.surface_s for r in results if r.surface_s}
-    means.append(
-        f"SciPy/rg batch {fmt_ratio(geometric_mean([r.ref_s / batch[r.motor] for r in results]))}"
+    print(AGREEMENT_LEGEND)
+    print()
+    print_table(TIMING_HEADER, [r.timing_cells() for r in results])
+    print()
+    legend = TIMING_LEGEND.format(
+        rg=repeats.rocketgram,
+        n=ARRAY_ROCKETS,
+        dm=ARRAY_MASS_SPREAD,
+        dcd=ARRAY_CD_SPREAD,
+        arr=repeats.array,
+        cpus=os.cpu_count(),
+        ref=repeats.reference,
+        rp=repeats.rocketpy,
     )
-    if not args.no_rocketpy:
-        means.append(
-            f"RP/rg batch {fmt_ratio(geometric_mean([r.rp_s / batch[r.motor] for r in results if r.rp_s]))}"
-        )
-    print(f"Geometric means over {len(results)} flights: {', '.join(means)}.")
-    rates = ", ".join(f"{motor} {1 / per_apex:,.0f}" for motor, per_apex in batch.items())
-    print(f"rocketgram.surface 64x64 throughput, apex evaluations per second: {rates}.")
-    print(
-        f"rocketgram.flight with the closed-form fm model (the per-call cost without "
-        f"integration): {fmt_time(overhead_s)}. SciPy reference rtol 1e-10 vs 1e-12: "
-        f"{self_check:.1e} relative at worst."
-    )
+    print(textwrap.fill(" ".join(legend.split()), WIDTH))
+    print()
+    assert costs is not None
+    print_summary(results, costs, self_check)
+    print(f"Load average after (1, 5, 15 min): {load_average()}")
     worst = max(max(abs(rel(r.rg.h_s, r.ref.h_s)), abs(rel(r.rg.t_s, r.ref.t_s))) for r in results)
-    ok = worst <= TOLERANCE
-    verdict = "OK" if ok else "FAIL"
-    print(f"{verdict}: worst |rocketgram - SciPy| relative {worst:.2e} (limit {TOLERANCE:.0e})")
-    return 0 if ok else 1
+    agree = worst <= TOLERANCE
+    print(
+        f"{'OK' if agree else 'FAIL'}: worst |rocketgram - SciPy| relative {worst:.2e} "
+        f"(limit {TOLERANCE:.0e})"
+    )
+    same = all(r.array_equal for r in results)
+    checked = 1 + len(ARRAY_CHECKED)
+    print(
+        f"{'OK' if same else 'FAIL'}: rocketgram.flights equals rocketgram.flight bit for bit "
+        f"(h_S and t_S of the rocket itself and {checked - 1} more of each array)"
+        + (
+            ""
+            if same
+            else ": "
+            + ", ".join(f"{r.motor} {r.rocket}" for r in results if not r.array_equal)
+            + " differ"
+        )
+    )
+    return 0 if agree and same else 1
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ same physics, with its own U.S. Standard Atmosphere 1976). Skipped where SciPy i
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import math
 import sys
@@ -67,3 +68,22 @@ def test_rocketgram_agrees_with_the_scipy_reference() -> None:
     assert math.isfinite(ref.h_s) and ref.h_s > 100.0
     assert abs(got.h_s / ref.h_s - 1.0) <= compare.TOLERANCE
     assert abs(got.t_s / ref.t_s - 1.0) <= compare.TOLERANCE
+
+
+def test_array_check_is_bit_exact() -> None:
+    # The script's flights-vs-flight check on a real array: the rocket itself is sample 0, all
+    # masses differ (no lanes), and one ulp changed in a checked apogee is caught.
+    case = next(c for c in compare.CASES if c.label == "J350W")
+    motor = rocketgram.read_motor_file(catalog_dir() / case.file)
+    rocket = case.rockets[0]
+    masses, cds = compare.scattered_rockets(rocket)
+    assert (masses[0], cds[0]) == (rocket.mass_kg, rocket.cd)
+    assert len(np.unique(masses)) == compare.ARRAY_ROCKETS
+    assert np.all(np.abs(masses / rocket.mass_kg - 1.0) <= compare.ARRAY_MASS_SPREAD)
+    array = compare.rocketgram_array(motor, rocket, masses, cds)
+    assert compare.array_equals_single_flights(motor, rocket, masses, cds, array)
+    i = compare.ARRAY_CHECKED[-1]
+    h_s = array.h_s.copy()
+    h_s[i] = np.nextafter(h_s[i], np.inf)
+    tampered = dataclasses.replace(array, h_s=h_s)
+    assert not compare.array_equals_single_flights(motor, rocket, masses, cds, tampered)
