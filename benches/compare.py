@@ -471,8 +471,8 @@ ARRAY_CHECKED = (1, ARRAY_ROCKETS // 2, ARRAY_ROCKETS - 1)
 
 def scattered_rockets(rocket: Rocket) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     """Masses and drag coefficients of ``ARRAY_ROCKETS`` rockets scattered around ``rocket`` (as
-    Monte Carlo samples are; a fixed seed), the rocket itself first. All masses differ, so
-    ``rocketgram.flights`` flies them one by one, not in equal-mass lockstep lanes."""
+    Monte Carlo samples are; a fixed seed), the rocket itself first. All masses differ:
+    ``rocketgram.flights`` flies them in lockstep lanes of four neighbouring masses."""
     rng = np.random.default_rng(15)
     masses = rocket.mass_kg * rng.uniform(
         1 - ARRAY_MASS_SPREAD, 1 + ARRAY_MASS_SPREAD, ARRAY_ROCKETS

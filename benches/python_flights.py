@@ -10,7 +10,7 @@ each of ``--repeats`` rounds and printing the medians:
 - ``flights grid``: ``rocketgram.flights`` on the same 100 x 100 rockets (a mass column
   against a ``K`` row), so equal masses fly in lanes;
 - ``flights random``: 10,000 rockets of random mass and ``K`` over the same ranges (Monte
-  Carlo inputs: no two masses equal, every rocket a single flight);
+  Carlo inputs: no two masses equal, flown in lanes of four neighbouring masses);
 - ``flight loop``: one ``rocketgram.flight`` call per rocket (1,000 rockets).
 
 The ratio ``flights grid / surface`` is the issue's target (at most 1.3). Run from the repository

@@ -77,8 +77,8 @@ def flights(
     arrays that broadcast together (numpy's rules), e.g. a mass column against a ``K`` row
     for a grid, or matched arrays of Monte Carlo samples.
 
-    The rockets are flown in parallel on every core with the GIL released, those of equal
-    mass in lockstep lanes; Ctrl-C raises ``KeyboardInterrupt`` within a few milliseconds.
+    The rockets are flown in parallel on every core with the GIL released, in lockstep lanes
+    of four neighbouring masses; Ctrl-C raises ``KeyboardInterrupt`` within a few milliseconds.
     The keyword ``settings`` are those of :func:`rocketgram.flight` (``site_altitude``,
     ``model``, ``gravity``, ``steps``...). At most ``rocketgram.MAX_FLIGHTS`` rockets per
     call.

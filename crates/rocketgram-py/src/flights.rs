@@ -70,7 +70,7 @@ fn ks_of(
 /// and `k` (or `diameter` and `cd`) are 1-D float64 arrays of one length. Returns a dict of
 /// 1-D arrays: the fields of the apex and ``status`` as indices into ``status_names``.
 ///
-/// Computed by [`FlightModel::apexes`] (rockets of equal mass in lockstep lanes, all cores),
+/// Computed by [`FlightModel::apexes`] (lanes of four neighbouring masses, all cores),
 /// with the GIL released, [`CHUNK`] rockets at a time with a check for Ctrl-C between
 /// (`KeyboardInterrupt`). Each value is bit-identical to `flight()` for the same rocket (test
 /// `tests/python/test_api.py::test_flights_equal_single_flights`).
