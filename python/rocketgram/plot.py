@@ -61,11 +61,9 @@ def level_line_path(line: LevelLine) -> list[Any]:
         control = piece.control  # (n_seg, 4, 2)
         if len(control) == 0:
             continue
-        vertices = [control[0, 0]]
-        codes = [Path.MOVETO]
-        for seg in control:
-            vertices.extend([seg[1], seg[2], seg[3]])
-            codes.extend([Path.CURVE4, Path.CURVE4, Path.CURVE4])
+        vertices = np.concatenate([control[0, :1], control[:, 1:].reshape(-1, 2)])
+        codes = np.full(len(vertices), Path.CURVE4, dtype=Path.code_type)
+        codes[0] = Path.MOVETO
         paths.append(Path(np.asarray(vertices, dtype=float), codes))
     return paths
 
@@ -315,6 +313,8 @@ class _Labels:
         self.lines = np.zeros((self.ny, self.nx), dtype=np.float32)
         self.taken = np.zeros((self.ny, self.nx), dtype=bool)
         self.pending: list[tuple[Any, np.ndarray, str, str, str]] = []
+        #: The artists of the level lines and labels (see :class:`_Reuse`).
+        self.reuse = _Reuse(ax)
         self.placed: list[tuple[float, float]] = []
 
     def _cells(self, px: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -323,13 +323,13 @@ class _Labels:
         ok = (i >= 0) & (i < self.nx) & (j >= 0) & (j < self.ny)
         return np.clip(i, 0, self.nx - 1), np.clip(j, 0, self.ny - 1), ok
 
-    def _histogram(self, px: np.ndarray, weight: float = 1.0) -> np.ndarray:
-        grid = np.zeros((self.ny, self.nx), dtype=np.float32)
+    def _count(self, px: np.ndarray, weight: float = 1.0) -> None:
+        """Adds ``weight`` to each cell the curve through ``px`` passes: one count per cell,
+        however densely it is sampled there (an in-place add through repeated indices adds
+        once to each)."""
         if len(px):
             i, j, ok = self._cells(px)
-            # One count per cell a curve passes, however densely it is sampled there.
-            grid[j[ok], i[ok]] = weight
-        return grid
+            self.lines.ravel()[j[ok] * self.nx + i[ok]] += np.float32(weight)
 
     def samples(self, line: LevelLine) -> np.ndarray:
         """Display-space points along the line's Bézier segments, about 1 px apart."""
@@ -355,7 +355,7 @@ class _Labels:
     def obstacle(self, line: LevelLine, weight: float = 1.0) -> np.ndarray:
         """Adds a drawn curve that labels should not cover; returns its samples."""
         px = self.samples(line)
-        self.lines += self._histogram(px, weight)
+        self._count(px, weight)
         return px
 
     def curve(self, px: np.ndarray, weight: float = 1.0) -> None:
@@ -366,7 +366,7 @@ class _Labels:
             t = np.concatenate([np.linspace(0, 1, k, endpoint=False) for k in n])
             seg = np.repeat(np.arange(len(n)), n)
             px = px[seg] + (px[seg + 1] - px[seg]) * t[:, None]
-        self.lines += self._histogram(px, weight)
+        self._count(px, weight)
 
     def add(self, line: LevelLine, color: str, text: str, gid: str, px: np.ndarray) -> None:
         """Queues a label for ``line`` (whose samples ``px`` are already obstacles)."""
@@ -428,16 +428,26 @@ class _Labels:
     ) -> np.ndarray:
         """The cells of :meth:`_box_points` as flat indices into the grids with a border of
         one cell (``(ny + 2, nx + 2)``), points off the grid on the border: shape
-        ``(n_boxes, nu * nv)``. The same arithmetic as ``_cells(_box_points(...))``."""
+        ``(n_boxes, nu * nv)``. The same arithmetic as ``_cells(_box_points(...))`` for each
+        point: the box is a lattice, so the terms along its width (``c + u w cos``) are
+        computed once per column and those along its height once per row; the flat index is
+        computed in floating point, where sums of whole numbers below ``2**53`` are exact."""
         gu, gv = _unit_box(nu, nv, grow)
+        u, v = gu[:nu] * w, gv[::nu] * h
         cos, sin = np.cos(a)[:, None], np.sin(a)[:, None]
-        x = c[:, 0:1] + gu * w * cos - gv * h * sin
-        y = c[:, 1:2] + gu * w * sin + gv * h * cos
-        i = np.floor((x - self.x0) / self.CELL).astype(int)
-        j = np.floor((y - self.y0) / self.CELL).astype(int)
-        np.clip(i, -1, self.nx, out=i)
-        np.clip(j, -1, self.ny, out=j)
-        cells: np.ndarray = (j + 1) * (self.nx + 2) + (i + 1)
+        n = len(c)
+        # x = c_x + u w cos - v h sin and y = c_y + u w sin + v h cos, in that order.
+        x = np.subtract((c[:, 0:1] + u * cos)[:, None, :], (v * sin)[:, :, None])
+        y = np.add((c[:, 1:2] + u * sin)[:, None, :], (v * cos)[:, :, None])
+        for t, origin, top in ((x, self.x0, self.nx), (y, self.y0, self.ny)):
+            t -= origin
+            t /= self.CELL
+            np.floor(t, out=t)
+            np.clip(t, -1, top, out=t)
+            t += 1
+        y *= self.nx + 2
+        y += x
+        cells: np.ndarray = y.reshape(n, nu * nv).astype(np.intp)
         return cells
 
     @staticmethod
@@ -456,7 +466,8 @@ class _Labels:
         )
 
     def place_all(self) -> None:
-        """Places every queued label (the most constrained line first)."""
+        """Places every queued label (the most constrained line first), then drops the
+        artists of the previous nomogram not reused (:meth:`_Reuse.finish`)."""
         jobs = []
         for line, px, color, text, gid in self.pending:
             centre, angle = self._candidates(px)
@@ -468,13 +479,23 @@ class _Labels:
         # there (as the masked samples of :meth:`_cells` would count).
         taken = np.zeros((self.ny + 2, self.nx + 2), dtype=bool)
         taken[1:-1, 1:-1] = self.taken
-        other_lines = np.zeros((self.ny + 2, self.nx + 2), dtype=np.float32)
+        lines = np.zeros((self.ny + 2, self.nx + 2), dtype=np.float32)
+        lines[1:-1, 1:-1] = self.lines
+        # The other lines of a label's line: the counts less one (floored at 0) in the cells
+        # its own samples pass, changed only in those cells and restored after the label.
+        other_lines = lines.copy()
+        other_flat, lines_flat, taken_flat = other_lines.ravel(), lines.ravel(), taken.ravel()
+        to_data = self.ax.transData.inverted()
         for _, px, centre, angle, color, text, gid in jobs:
-            other_lines[1:-1, 1:-1] = np.maximum(self.lines - self._histogram(px), 0.0)
+            oi, oj, ook = self._cells(px)
+            own = (oj[ook] + 1) * (self.nx + 2) + (oi[ook] + 1)
+            other_flat[own] = np.maximum(lines_flat[own] - np.float32(1.0), 0.0)
             best: tuple[float, Any] | None = None
             for rank, (size, follow, offset, clamp) in enumerate(self.VARIANTS):
                 if (offset or clamp) and best is not None and best[0] < 1000.0:
                     break  # off-line labels only where every on-line one hides a label
+                if best is not None and best[0] <= 3.0 * rank:
+                    break  # costs are >= 0: no later variant can win against this one
                 w, h = self._box(text, size)
                 a = angle if follow else np.zeros_like(angle)
                 c = centre
@@ -495,9 +516,7 @@ class _Labels:
                 # so rotated corners cannot slip between samples into a placed label.
                 cells = self._box_cells(c, a, w, h, 13, 4, 1.15)
                 # Covering a label is all but forbidden; hiding bits of other lines is not.
-                cost = other_lines.ravel()[cells].sum(axis=1) + 1000.0 * (taken.ravel()[cells]).sum(
-                    axis=1
-                )
+                cost = other_flat[cells].sum(axis=1) + 1000.0 * taken_flat[cells].sum(axis=1)
                 if self.placed:
                     p = np.asarray(self.placed)
                     dist = np.min(
@@ -526,14 +545,81 @@ class _Labels:
             self.taken[mj[mok], mi[mok]] = True
             taken[mj[mok] + 1, mi[mok] + 1] = True
             self.placed.append((float(ck[0]), float(ck[1])))
-            x, y = self.ax.transData.inverted().transform(ck)
-            self.ax.text(
+            other_flat[own] = lines_flat[own]
+            x, y = to_data.transform(ck)
+            self.reuse.label(float(x), float(y), text, color, size, math.degrees(ca), gid)
+        self.reuse.finish()
+
+
+class _Reuse:
+    """The level lines' and labels' artists of the axes' previous nomogram (hidden by
+    :func:`_empty`), set to a new nomogram's values and reused in order: creating a patch or
+    a text with its box and its clip to the panel is most of the cost of drawing one. New
+    ones are added after them and unused ones removed (:meth:`finish`). Each kind has a
+    z-order of its own (level lines 4, labels 6), so its drawing order is the order of the
+    calls, as if every artist were new: the page's PDF is byte for byte that of a new figure
+    (``test_render.py::test_a_reused_figure_draws_what_a_new_one_draws``)."""
+
+    #: Attributes of the axes holding each kind's artists, in order.
+    KINDS = ("_rocketgram_level_paths", "_rocketgram_labels")
+
+    def __init__(self, ax: Axes) -> None:
+        self.ax = ax
+        self.old = {k: [a for a in getattr(ax, k, ()) if a.axes is ax] for k in self.KINDS}
+        self.used: dict[str, list[Any]] = {k: [] for k in self.KINDS}
+
+    def _next(self, kind: str) -> Any:
+        old, used = self.old[kind], self.used[kind]
+        return old[len(used)] if len(used) < len(old) else None
+
+    def path(self, path: Any, color: str, linewidth: float, linestyle: str, gid: str) -> None:
+        """A level line's path (``PathPatch``, unfilled, z-order 4)."""
+        from matplotlib.patches import PathPatch
+
+        patch = self._next(self.KINDS[0])
+        if patch is not None:
+            patch.set_path(path)
+            patch.set_edgecolor(color)
+            patch.set_linestyle(linestyle)
+            patch.set_linewidth(linewidth)
+            patch.set_gid(gid)
+            patch.set_visible(True)
+        else:
+            patch = PathPatch(
+                path,
+                fill=False,
+                edgecolor=color,
+                linewidth=linewidth,
+                linestyle=linestyle,
+                gid=gid,
+                zorder=4,
+            )
+            # add_artist, not add_patch: the limits are set, and add_patch's data-limit
+            # update (Bézier extrema of every segment) costs more than the drawing.
+            self.ax.add_artist(patch)
+        self.used[self.KINDS[0]].append(patch)
+
+    def label(
+        self, x: float, y: float, text: str, color: str, size: float, rotation: float, gid: str
+    ) -> None:
+        """A level label: centred on ``(x, y)`` (data), rotated, in a white box, z-order 6."""
+        t = self._next(self.KINDS[1])
+        if t is not None:
+            t.set_position((x, y))
+            t.set_text(text)
+            t.set_color(color)
+            t.set_fontsize(size)
+            t.set_rotation(rotation)
+            t.set_gid(gid)
+            t.set_visible(True)
+        else:
+            t = _label_text()(
                 x,
                 y,
                 text,
                 color=color,
                 fontsize=size,
-                rotation=math.degrees(ca),
+                rotation=rotation,
                 rotation_mode="anchor",
                 ha="center",
                 va="center",
@@ -541,7 +627,47 @@ class _Labels:
                 bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.85},
                 zorder=6,
                 clip_on=True,
+                transform=self.ax.transData,
             )
+            self.ax.add_artist(t)  # clipped to the panel, as Axes.text clips
+        self.used[self.KINDS[1]].append(t)
+
+    def finish(self) -> None:
+        """Removes the old artists not reused; the axes keep the used ones for the next."""
+        for kind in self.KINDS:
+            for a in self.old[kind][len(self.used[kind]) :]:
+                a.remove()
+            setattr(self.ax, kind, self.used[kind])
+
+
+@functools.lru_cache(maxsize=1)
+def _label_text() -> Any:
+    """The level labels' text class (made on first use: matplotlib is imported only when
+    drawing): a ``Text`` that lays itself out once per draw, where ``Text.draw`` with a box
+    lays out twice (for the box, then for the glyphs) with nothing changed in between."""
+    from matplotlib.text import Text
+
+    class LabelText(Text):
+        _drawing = False
+        _layout: Any = None
+
+        def draw(self, renderer: Any) -> None:
+            self._drawing, self._layout = True, None
+            try:
+                super().draw(renderer)
+            finally:
+                self._drawing, self._layout = False, None
+
+        def _get_layout(self, renderer: Any, *args: Any, **kwargs: Any) -> Any:
+            # Text._get_layout is private (not in matplotlib's type stubs).
+            layout = super()._get_layout  # type: ignore[misc]
+            if not self._drawing or args or kwargs:
+                return layout(renderer, *args, **kwargs)
+            if self._layout is None or self._layout[0] is not renderer:
+                self._layout = (renderer, layout(renderer))
+            return self._layout[1]
+
+    return LabelText
 
 
 #: Opacity of the delay bands' shading.
@@ -733,25 +859,14 @@ def _draw_lines(
     linestyle: str = "-",
     weight: float = 1.0,
 ) -> int:
-    """Draws level lines exactly from their control points and queues their labels
+    """Draws level lines exactly from their control points on ``ax`` (the axes of
+    ``labels``, whose :class:`_Reuse` makes the patches) and queues their labels
     (``text(line)``, none if ``text`` is None); returns the number of paths."""
-    from matplotlib.patches import PathPatch
-
     count = 0
     for line in lines:
         for path in level_line_path(line):
-            # add_artist, not add_patch: the limits are set, and add_patch's data-limit
-            # update (Bézier extrema of every segment) costs more than the drawing.
-            ax.add_artist(
-                PathPatch(
-                    path,
-                    fill=False,
-                    edgecolor=color,
-                    linewidth=linewidth,
-                    linestyle=linestyle,
-                    gid=f"level:{line.quantity}:{line.target:g}",
-                    zorder=4,
-                )
+            labels.reuse.path(
+                path, color, linewidth, linestyle, f"level:{line.quantity}:{line.target:g}"
             )
             count += 1
         px = labels.obstacle(line, weight)
@@ -1176,8 +1291,14 @@ _ATM = (0.225, 0.785, 0.16, 0.09)
 
 
 def _empty(ax: Axes) -> None:
+    """Removes the axes' content; the level lines' and labels' artists are only hidden, for
+    :class:`_Reuse`."""
+    kept = {id(a) for kind in _Reuse.KINDS for a in getattr(ax, kind, ())}
     for artist in [*ax.lines, *ax.patches, *ax.texts, *ax.collections, *ax.images]:
-        artist.remove()
+        if id(artist) in kept:
+            artist.set_visible(False)
+        else:
+            artist.remove()
 
 
 def _panels(fig: Figure) -> tuple[Axes, Axes, Axes, Axes]:

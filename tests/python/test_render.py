@@ -179,3 +179,43 @@ def test_a_failing_helper_fails_the_render_and_leaves_no_pdf(
     with pytest.raises(RuntimeError, match="two.mcap"):
         render.render_pdf(records, out, progress=False, source=source, workers=2)
     assert list(tmp_path.iterdir()) == [], "no PDF, no temporary file"
+
+
+def test_a_reused_figure_draws_what_a_new_one_draws(
+    nomograms: list[rocketgram.Nomogram], tmp_path: Path
+) -> None:
+    """The level lines and labels of a nomogram drawn on a figure that held another one reuse
+    that one's artists (``plot._Reuse``): each page is byte for byte the page of the same
+    nomogram drawn on a new figure, with more and with fewer labels than the page before."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.backends.backend_pdf import PdfPages
+    from matplotlib.figure import Figure
+
+    from rocketgram import plot
+
+    def new_figure() -> Figure:
+        fig = Figure(figsize=render.A4_LANDSCAPE)
+        FigureCanvasAgg(fig)
+        return fig
+
+    order = [nomograms[i] for i in (2, 1, 0, 2)]  # M1297W, H128W, J350W, M1297W
+    shared = new_figure()
+    counts, kept = [], []
+    with (
+        render._pdf_settings(),
+        PdfPages(tmp_path / "new.pdf") as new,
+        PdfPages(tmp_path / "reused.pdf") as reused,
+    ):
+        for nomo in order:
+            fig = plot.nomogram(nomo, fig=new_figure())
+            new.savefig(fig)
+            plot.nomogram(nomo, fig=shared)
+            reused.savefig(shared)
+            labels = shared.axes[0]._rocketgram_labels  # type: ignore[attr-defined]
+            counts.append(len(labels))
+            kept.append(labels[0])
+    assert len(set(counts)) > 1, "the pages differ in their number of labels"
+    assert kept[0] is kept[1] is kept[2], "the label artists are reused"
+    a, b = pypdf.PdfReader(tmp_path / "new.pdf"), pypdf.PdfReader(tmp_path / "reused.pdf")
+    for i in range(len(order)):
+        assert b.pages[i].get_contents().get_data() == a.pages[i].get_contents().get_data(), i
