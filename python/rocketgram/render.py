@@ -320,17 +320,25 @@ def render_pdf(
     RuntimeError
         A drawing process failed or died.
     """
+    started = time.monotonic()
+    items = list(records)
+    nomos = [_nomogram_of(r) for r in items]
+    if not nomos:
+        raise ValueError("render_pdf: no records to render")
+    helpers = 0
+    if _have_pypdf() and source is not None and all(isinstance(r, NomogramRecord) for r in items):
+        helpers = max(0, min(workers, len(nomos) // MIN_PAGES_PER_PROCESS) - 1)
+    if helpers:
+        # The helpers' fork server imports matplotlib while this process imports it and
+        # plans the pages, instead of after (starting a helper waits for those imports).
+        _mp_context(start=True)
+
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.backends.backend_pdf import PdfPages
     from matplotlib.figure import Figure
 
     from rocketgram import plot
 
-    started = time.monotonic()
-    items = list(records)
-    nomos = [_nomogram_of(r) for r in items]
-    if not nomos:
-        raise ValueError("render_pdf: no records to render")
     u = units_of(units)
     points: list[RocketPoint | None] = [None] * len(nomos)
     guide_rows: list[tuple[str, ...]] = []
@@ -386,9 +394,6 @@ def render_pdf(
     try:
         with _pdf_settings():
             if _have_pypdf():
-                helpers = 0
-                if source is not None and all(isinstance(r, NomogramRecord) for r in items):
-                    helpers = max(0, min(workers, len(nomos) // MIN_PAGES_PER_PROCESS) - 1)
                 indices = [
                     r.index if isinstance(r, NomogramRecord) else i for i, r in enumerate(items)
                 ]
@@ -886,13 +891,16 @@ def _stamped_pdf(
         shutil.rmtree(parts_dir, ignore_errors=True)
 
 
-def _mp_context() -> Any:
+def _mp_context(*, start: bool = False) -> Any:
     """Helper processes start from a fork server that has imported matplotlib and rocketgram
     once (where the platform has one), else spawned: never forked from this process, whose
-    threads (the engine's thread pool) a fork would not carry over."""
+    threads (the engine's thread pool) a fork would not carry over. ``start``: start the
+    fork server now, without waiting for its imports (the first helper's start waits)."""
     import multiprocessing
 
     if "forkserver" in multiprocessing.get_all_start_methods():
+        from multiprocessing import forkserver
+
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(
             [
@@ -903,6 +911,8 @@ def _mp_context() -> Any:
                 "matplotlib.backends.backend_agg",
             ]
         )
+        if start:
+            forkserver.ensure_running()
         return ctx
     return multiprocessing.get_context("spawn")
 
