@@ -904,7 +904,7 @@ def _bezier_path(segments: Any, *, closed: bool) -> Any:
 MASK_EDGE_WIDTH = 0.6
 
 
-def _shade_flags(ax: Axes, nomo: Nomogram) -> None:
+def _shade_flags(ax: Axes, nomo: Nomogram, regions: list[tuple[Mask, Any]] | None = None) -> None:
     """Shades the invalid regions (:func:`_flag_regions`): each traced region as one path of
     its loops (Bézier pieces of the limit lines joined along the chart's border, drawn
     exactly, in data coordinates like the level lines) with its boundary line drawn thin;
@@ -927,7 +927,7 @@ def _shade_flags(ax: Axes, nomo: Nomogram) -> None:
             zorder=1,
         )
 
-    for mask, region in _flag_regions(nomo):
+    for mask, region in _flag_regions(nomo) if regions is None else regions:
         if not isinstance(region, MaskRegion):
             cells(region, mask)
             continue
@@ -974,11 +974,15 @@ def _entry(kind: str, **kw: Any) -> _LegendEntry:
 
 
 def _legend_spec(
-    nomo: Nomogram, point: RocketPoint | None = None, unit_system: str = "metric"
+    nomo: Nomogram,
+    point: RocketPoint | None = None,
+    unit_system: str = "metric",
+    regions: list[tuple[Mask, Any]] | None = None,
 ) -> tuple[_LegendEntry, ...]:
     """The legend of a nomogram: the line families, the delay lines and their bands (if the
     motor has delays; which bands are shaded, :func:`_shaded_delays`), each shaded region
-    present, the best-mass curves present, the rocket's marker."""
+    present (``regions``: :func:`_flag_regions` of ``nomo``, if already made), the best-mass
+    curves present, the rocket's marker."""
     u = units(unit_system)
     entries = [
         _entry("line", color=APOGEE_COLOR, label=f"apogee above the site ({u.height[1]})"),
@@ -1026,7 +1030,7 @@ def _legend_spec(
                 label=f"±{tolerance:g} s band (ejection near apogee): {which}",
             )
         )
-    for mask, _region in _flag_regions(nomo):
+    for mask, _region in _flag_regions(nomo) if regions is None else regions:
         entries.append(
             _entry(
                 "patch",
@@ -1170,13 +1174,17 @@ def _frame(nomo: Nomogram, unit_system: str = "metric") -> _Frame:
 
 
 def _stamp_keys(
-    nomo: Nomogram, point: RocketPoint | None = None, unit_system: str = "metric"
+    nomo: Nomogram,
+    point: RocketPoint | None = None,
+    unit_system: str = "metric",
+    regions: list[tuple[Mask, Any]] | None = None,
 ) -> dict[str, Hashable]:
     """The keys of a nomogram page's fixed layers (:func:`_layer`): ``"frame"`` and
-    ``"legend"``. Pages with equal keys have identical such layers."""
+    ``"legend"``. Pages with equal keys have identical such layers. ``regions``: as for
+    :func:`_legend_spec`."""
     return {
         "frame": _frame(nomo, unit_system),
-        "legend": _legend_spec(nomo, point, unit_system),
+        "legend": _legend_spec(nomo, point, unit_system, regions),
     }
 
 
@@ -1393,7 +1401,9 @@ def _draw(
     for artist in list(fig.texts):
         artist.remove()
     u = units(unit_system)
-    keys = _stamp_keys(nomo, point, unit_system)
+    # The shaded regions (traced from the limit lines) serve the legend and the shading.
+    regions = _flag_regions(nomo)
+    keys = _stamp_keys(nomo, point, unit_system, regions)
     fig._rocketgram_stamps = keys  # type: ignore[attr-defined]
     s = nomo.surfaces
     motor = nomo.motor
@@ -1406,7 +1416,7 @@ def _draw(
     if log_k:
         _k_axis(ax.yaxis)
 
-    _shade_flags(ax, nomo)
+    _shade_flags(ax, nomo, regions)
     labels = _Labels(ax)
 
     # Delay bands, shaded in one pass from the coast-time grid: inside a band where the
