@@ -663,7 +663,7 @@ TIMING_LEGEND = """\
 Wall time per flight. F = rocketgram.flight, median of {rg} calls on one Motor object (the
 flight model prepared for the site is cached after the first call); A = rocketgram.flights over
 {n:,} rockets scattered around the rocket (mass +-{dm:.0%}, Cd +-{dcd:.0%}, uniform, all masses
-distinct, so no equal-mass lanes), the call's median over {arr} calls divided by {n:,} (the
+distinct, flown in lanes of four neighbouring masses), the call's median over {arr} calls divided by {n:,} (the
 arrays are made before; the call's conversions are timed); G = rocketgram.surface 64x64 over the
 motor's default (m, K) ranges at the rocket's site (each mass's 64 values of K flown in lockstep
 lanes), the call's median over 5 calls divided by 4,096. A and G use every core ({cpus}), F and

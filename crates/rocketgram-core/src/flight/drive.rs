@@ -310,11 +310,12 @@ impl FlightModel {
             (j0, *tau0),
         );
         for step in steps {
-            let (dt, dt_next) = (step.dt, step.dt_next);
+            let dt: [f64; N] = std::array::from_fn(|l| step.dt(l));
+            let dt_next: [f64; N] = std::array::from_fn(|l| step.dt_next(l));
             match K::AIR {
                 StageAir::Linearised => {
                     let (h0, v0) = (h, v);
-                    air.step(envs, (&mut h, &mut v), (&dt, &dt_next), |l| step.stages[l]);
+                    air.step(envs, (&mut h, &mut v), (&dt, &dt_next), |l| step.stages(l));
                     for l in 0..N {
                         if ended[l].is_none() {
                             let start = (h0[l], v0[l]);
@@ -333,7 +334,7 @@ impl FlightModel {
                     for l in 0..N {
                         if ended[l].is_none() {
                             (h[l], v[l]) =
-                                envs[l].step_constant_air((h[l], v[l]), dt[l], step.stages[l]);
+                                envs[l].step_constant_air((h[l], v[l]), dt[l], step.stages(l));
                         }
                     }
                 }
@@ -341,7 +342,7 @@ impl FlightModel {
                     for l in 0..N {
                         if ended[l].is_none() {
                             let start = (h[l], v[l]);
-                            let end = envs[l].step_exact(start, dt[l], step.stages[l]);
+                            let end = envs[l].step_exact(start, dt[l], step.stages(l));
                             (h[l], v[l]) = if kinks.crossed(&envs[l], start, end) {
                                 kinks
                                     .split(&envs[l], (start, end), dt[l], &|a, b| {
@@ -357,8 +358,8 @@ impl FlightModel {
             }
             for l in 0..N {
                 if ended[l].is_none() {
-                    let times = (step.t_begin[l], step.t_end[l]);
-                    let end_mass = step.stages[l][2];
+                    let times = step.times(l);
+                    let end_mass = step.stages(l)[2];
                     if let Some(end) =
                         self.burn_check(&envs[l], &mut max[l], (h[l], v[l]), times, dt[l], end_mass)
                     {
@@ -373,9 +374,9 @@ impl FlightModel {
             }
             if R::ON && ended[0].is_none() {
                 let env = &envs[0];
-                let end_mass = step.stages[0][2];
+                let end_mass = step.stages(0)[2];
                 rec.push(Sample {
-                    time_s: step.t_end[0],
+                    time_s: step.times(0).1,
                     h_m: h[0],
                     v_m_s: v[0],
                     a_m_s2: env.accel(h[0], v[0], end_mass),

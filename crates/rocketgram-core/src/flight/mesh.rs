@@ -105,7 +105,8 @@ impl CoastMesh {
     }
 }
 
-/// One step of the burn of `N` lanes ([`BurnSteps`]), all on the same segment.
+/// One step of the burn of `N` lanes ([`BurnSteps`]), all on the same segment. With
+/// `shared` (lanes of one mass) only lane 0 is filled and stands for every lane.
 pub(super) struct BurnStep<'a, const N: usize> {
     /// The segment the step is on, the time into it where each lane's step starts, and what
     /// the stage masses need (liftoff masses, propellant per impulse).
@@ -113,19 +114,52 @@ pub(super) struct BurnStep<'a, const N: usize> {
     tau: [f64; N],
     m: [f64; N],
     mass_per_impulse: f64,
+    shared: bool,
     /// Start and end of each lane's step, s from ignition.
-    pub(super) t_begin: [f64; N],
-    pub(super) t_end: [f64; N],
+    t_begin: [f64; N],
+    t_end: [f64; N],
     /// Length of each lane's step and of the one after it, s.
-    pub(super) dt: [f64; N],
-    pub(super) dt_next: [f64; N],
+    dt: [f64; N],
+    dt_next: [f64; N],
     /// Each lane's stage masses at the start, middle and end of the step.
-    pub(super) stages: [Stages; N],
+    stages: [Stages; N],
 }
 
 impl<const N: usize> BurnStep<'_, N> {
+    /// The lane whose values lane `l` takes.
+    #[inline(always)]
+    fn of(&self, l: usize) -> usize {
+        if self.shared { 0 } else { l }
+    }
+
+    /// Lane `l`'s step length, s.
+    #[inline(always)]
+    pub(super) fn dt(&self, l: usize) -> f64 {
+        self.dt[self.of(l)]
+    }
+
+    /// The length of lane `l`'s next step, s.
+    #[inline(always)]
+    pub(super) fn dt_next(&self, l: usize) -> f64 {
+        self.dt_next[self.of(l)]
+    }
+
+    /// Lane `l`'s stage masses at the start, middle and end of its step.
+    #[inline(always)]
+    pub(super) fn stages(&self, l: usize) -> Stages {
+        self.stages[self.of(l)]
+    }
+
+    /// Start and end of lane `l`'s step, s from ignition.
+    #[inline(always)]
+    pub(super) fn times(&self, l: usize) -> (f64, f64) {
+        let l = self.of(l);
+        (self.t_begin[l], self.t_end[l])
+    }
+
     /// The stage masses of lane `l` over the part of its step from `a` to `b` (s into it).
     pub(super) fn stages_between(&self, l: usize, a: f64, b: f64) -> Stages {
+        let l = self.of(l);
         let at = |x: f64| {
             self.segment
                 .stage_mass(self.m[l], self.mass_per_impulse, self.tau[l] + x)
@@ -141,7 +175,7 @@ impl<const N: usize> BurnStep<'_, N> {
 /// The lanes lift off on the same segment `j0` with steps left on it (so their burns take the
 /// same number of steps), each at its own time `tau0[l]` into it and with its own liftoff mass;
 /// lane `l`'s steps are those of a one-lane burn from its liftoff. With `shared` (all lanes of
-/// one mass, lifting off together) lane 0 is computed and copied to the others.
+/// one mass, lifting off together) lane 0 alone is computed and stands for the others.
 pub(super) struct BurnSteps<'a, const N: usize> {
     segments: &'a [Segment],
     /// Liftoff masses, kg.
@@ -239,6 +273,7 @@ impl<'a, const N: usize> Iterator for BurnSteps<'a, N> {
             tau: [0.0; N],
             m: self.m,
             mass_per_impulse: self.mass_per_impulse,
+            shared: self.shared,
             t_begin: [0.0; N],
             t_end: [0.0; N],
             dt: [0.0; N],
@@ -265,16 +300,6 @@ impl<'a, const N: usize> Iterator for BurnSteps<'a, N> {
             step.t_end[l] = s.t0 + tau_e;
             step.dt[l] = dt;
             step.dt_next[l] = dt_next;
-        }
-        if self.shared {
-            for l in 1..N {
-                step.tau[l] = step.tau[0];
-                step.t_begin[l] = step.t_begin[0];
-                step.t_end[l] = step.t_end[0];
-                step.dt[l] = step.dt[0];
-                step.dt_next[l] = step.dt_next[0];
-                step.stages[l] = step.stages[0];
-            }
         }
         self.k += 1;
         Some(step)
