@@ -29,7 +29,7 @@ use crate::flight::{
     Drag, Flight, FlightConfig, FlightModel, FlightStatus, LaunchSite, Rocket, Sample,
     drag_coefficient,
 };
-use crate::guide::track::hermite;
+use crate::guide::track::{climb_through, state_between};
 use crate::motor::Motor;
 
 /// The largest `K` a calibration searches, kg/m: a 1 m body with `Cd` 1.04 at sea level, far
@@ -472,35 +472,22 @@ fn state_at(trajectory: &[Sample], t: f64) -> (f64, f64) {
         );
     }
     let i = trajectory.partition_point(|s| s.time_s <= t);
-    let (a, b) = (&trajectory[i - 1], &trajectory[i]);
-    let dt = b.time_s - a.time_s;
-    let tau = t - a.time_s;
-    (
-        hermite(a.h_m, a.v_m_s, b.h_m, b.v_m_s, dt, tau),
-        hermite(a.v_m_s, a.a_m_s2, b.v_m_s, b.a_m_s2, dt, tau),
+    state_between(
+        &trajectory[i - 1],
+        &trajectory[i],
+        t - trajectory[i - 1].time_s,
     )
 }
 
-/// The first engine time the trajectory climbs through `height`, by bisection on the height
-/// interpolant (`None` if it never does).
+/// The first engine time the trajectory climbs through `height` ([`climb_through`]), `None`
+/// if it never does.
 fn time_at_height(trajectory: &[Sample], height: f64) -> Option<f64> {
-    let i = trajectory.iter().position(|s| s.h_m >= height)?;
-    if i == 0 {
-        return Some(trajectory[0].time_s);
-    }
-    let (mut lo, mut hi) = (trajectory[i - 1].time_s, trajectory[i].time_s);
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        if state_at(trajectory, mid).0 < height {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    Some(0.5 * (lo + hi))
+    let (i, tau) = climb_through(trajectory, height)?;
+    Some(if i == 0 {
+        trajectory[0].time_s
+    } else {
+        trajectory[i - 1].time_s + tau
+    })
 }
 
 /// Checks a log: as many heights as times, [`MIN_LOG_SAMPLES`] to [`MAX_LOG_SAMPLES`],

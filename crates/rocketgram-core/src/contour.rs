@@ -421,9 +421,8 @@ fn refine_along(
     // close together (the narrow top of an arch), a wide first bracket can hold the other
     // branch's root and the line would fold back on itself.
     let opposite = |gv: f64| (gv > 0.0) != (g0 > 0.0);
-    if let Some(slope) = slope_along_dir {
-        let (mut l0, mut gl0) = (0.0, g0);
-        let mut l1 = -g0 / slope;
+    if let Some(first) = job.newton_probe(g0) {
+        let (mut l0, mut gl0, mut l1) = (0.0, g0, first);
         for _ in 0..4 {
             if !ray.within(l1) {
                 break;

@@ -519,13 +519,23 @@ struct Chart<'a> {
 }
 
 impl Chart<'_> {
+    /// The rocket `(m, K)` at plot point `(u, v)`, clamped to the chart.
+    fn rocket_at(&self, u: f64, v: f64) -> (f64, f64) {
+        (
+            self.mass.from_plot(u.clamp(0.0, 1.0)),
+            self.k.from_plot(v.clamp(0.0, 1.0)),
+        )
+    }
+
+    /// The apex of a flight that reaches one (`None` for an error or a rocket that does not
+    /// fly).
+    fn flying(apex: Result<Apex>) -> Option<Apex> {
+        apex.ok().filter(|a| a.status == FlightStatus::Apex)
+    }
+
     fn apex_at(&self, u: f64, v: f64) -> Option<Apex> {
-        let m = self.mass.from_plot(u.clamp(0.0, 1.0));
-        let k = self.k.from_plot(v.clamp(0.0, 1.0));
-        self.model
-            .apex(m, k)
-            .ok()
-            .filter(|a| a.status == FlightStatus::Apex)
+        let (m, k) = self.rocket_at(u, v);
+        Self::flying(self.model.apex(m, k))
     }
 
     /// `quantity` at plot point `(u, v)` on the true surface (`None` where the rocket does not
@@ -540,9 +550,8 @@ impl Chart<'_> {
         }
     }
 
-    /// [`Self::value_at`] at each of `points`, flown in lockstep lanes of up to [`LANES`]
-    /// rockets ([`FlightModel::apex_lanes_of`], bit-identical to single flights); a last
-    /// chunk of fewer points takes as many lanes as it has points.
+    /// [`Self::value_at`] at each of `points`, flown in lockstep lanes
+    /// ([`FlightModel::apexes_in_lanes`], bit-identical to single flights).
     fn values_at(&self, quantity: Quantity, points: &[[f64; 2]]) -> Vec<Option<f64>> {
         if quantity == Quantity::ThrustToWeight {
             return points
@@ -550,32 +559,13 @@ impl Chart<'_> {
                 .map(|p| self.value_at(quantity, p[0], p[1]))
                 .collect();
         }
-        let mut out = Vec::with_capacity(points.len());
-        for chunk in points.chunks(LANES) {
-            match *chunk {
-                [p] => out.push(self.value_at(quantity, p[0], p[1])),
-                [a, b] => out.extend(self.lane_values(quantity, [a, b])),
-                [a, b, c] => out.extend(self.lane_values(quantity, [a, b, c])),
-                _ => out
-                    .extend(self.lane_values::<LANES>(quantity, std::array::from_fn(|l| chunk[l]))),
-            }
-        }
-        out
-    }
-
-    /// [`Self::value_at`] at `N` points, flown as `N` lockstep lanes.
-    fn lane_values<const N: usize>(
-        &self,
-        quantity: Quantity,
-        points: [[f64; 2]; N],
-    ) -> [Option<f64>; N] {
-        let masses = points.map(|p| self.mass.from_plot(p[0].clamp(0.0, 1.0)));
-        let ks = points.map(|p| self.k.from_plot(p[1].clamp(0.0, 1.0)));
-        self.model.apex_lanes_of(masses, ks).map(|r| {
-            r.ok()
-                .filter(|a| a.status == FlightStatus::Apex)
-                .map(|a| quantity.of(&a))
-        })
+        let (masses, ks): (Vec<f64>, Vec<f64>) =
+            points.iter().map(|p| self.rocket_at(p[0], p[1])).unzip();
+        self.model
+            .apexes_in_lanes(&masses, &ks)
+            .into_iter()
+            .map(|r| Self::flying(r).map(|a| quantity.of(&a)))
+            .collect()
     }
 
     /// The grid values of `quantity` for the tracer: NaN where the rocket does not fly (those

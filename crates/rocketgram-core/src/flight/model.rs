@@ -348,6 +348,28 @@ impl FlightModel {
         }
     }
 
+    /// The apexes of the rockets `(masses[i], ks[i])` (slices of equal length) on this thread,
+    /// in order, as lockstep lanes of [`BATCH_LANES`] ([`FlightModel::apex_lanes_of`]); a last,
+    /// shorter group takes as many lanes as it has rockets.
+    pub(crate) fn apexes_in_lanes(&self, masses: &[f64], ks: &[f64]) -> Vec<Result<Apex>> {
+        debug_assert_eq!(masses.len(), ks.len());
+        let mut out = Vec::with_capacity(masses.len());
+        for (m, k) in masses.chunks(BATCH_LANES).zip(ks.chunks(BATCH_LANES)) {
+            match (m, k) {
+                (&[m], &[k]) => out.push(self.apex(m, k)),
+                (&[m0, m1], &[k0, k1]) => out.extend(self.apex_lanes_of([m0, m1], [k0, k1])),
+                (&[m0, m1, m2], &[k0, k1, k2]) => {
+                    out.extend(self.apex_lanes_of([m0, m1, m2], [k0, k1, k2]));
+                }
+                _ => out.extend(self.apex_lanes_of::<BATCH_LANES>(
+                    std::array::from_fn(|l| m[l]),
+                    std::array::from_fn(|l| k[l]),
+                )),
+            }
+        }
+        out
+    }
+
     /// The apexes of many rockets `(masses[i], ks[i])` in parallel (rayon's current pool), in
     /// lockstep lanes of [`BATCH_LANES`] rockets of neighbouring masses
     /// ([`FlightModel::apex_lanes_of`]). Each result is bit-identical to [`FlightModel::apex`]
@@ -373,24 +395,9 @@ impl FlightModel {
         let mut solved: Vec<(usize, Result<Apex>)> = order
             .par_chunks(BATCH_LANES)
             .flat_map_iter(|chunk| {
-                // A last, shorter chunk takes as many lanes as it has rockets.
-                let lanes = |rockets: &[usize]| -> Vec<Result<Apex>> {
-                    match *rockets {
-                        [i] => vec![self.apex(masses[i], ks[i])],
-                        [a, b] => self
-                            .apex_lanes_of([a, b].map(|i| masses[i]), [a, b].map(|i| ks[i]))
-                            .into(),
-                        [a, b, c] => self
-                            .apex_lanes_of([a, b, c].map(|i| masses[i]), [a, b, c].map(|i| ks[i]))
-                            .into(),
-                        _ => {
-                            let all: [usize; BATCH_LANES] = std::array::from_fn(|l| rockets[l]);
-                            self.apex_lanes_of(all.map(|i| masses[i]), all.map(|i| ks[i]))
-                                .into()
-                        }
-                    }
-                };
-                chunk.iter().copied().zip(lanes(chunk))
+                let m: Vec<f64> = chunk.iter().map(|&i| masses[i]).collect();
+                let k: Vec<f64> = chunk.iter().map(|&i| ks[i]).collect();
+                chunk.iter().copied().zip(self.apexes_in_lanes(&m, &k))
             })
             .collect();
         solved.sort_unstable_by_key(|(i, _)| *i);

@@ -22,23 +22,27 @@ pub(crate) fn hermite(y0: f64, dy0: f64, y1: f64, dy1: f64, dt: f64, tau: f64) -
         + (s3 - s2) * dt * dy1
 }
 
-/// The velocity at which the rocket has climbed `rail_m` above the pad, m/s: the first node
-/// pair that brackets the height, interpolated as in the module docs. `None` if the flight
-/// never climbs that high (or `rail_m` is not above 0).
-#[must_use]
-pub fn rail_exit_velocity_m_s(trajectory: &[Sample], rail_m: f64) -> Option<f64> {
-    if rail_m <= 0.0 {
-        return None;
-    }
-    let i = trajectory.iter().position(|s| s.h_m >= rail_m)?;
+/// Height and velocity between the nodes `a` and `b`, `tau` after `a`: the cubic Hermite
+/// interpolants of `(h, v)` and `(v, a)` (module docs).
+pub(crate) fn state_between(a: &Sample, b: &Sample, tau: f64) -> (f64, f64) {
+    let dt = b.time_s - a.time_s;
+    (
+        hermite(a.h_m, a.v_m_s, b.h_m, b.v_m_s, dt, tau),
+        hermite(a.v_m_s, a.a_m_s2, b.v_m_s, b.a_m_s2, dt, tau),
+    )
+}
+
+/// Where the trajectory first climbs through `height`: `(i, tau)` with the crossing `tau`
+/// after node `i - 1`, before node `i`, by bisection on the height cubic (monotone in the
+/// climb), or `(0, 0)` if the first node is already that high; `None` if the flight never
+/// climbs that high.
+pub(crate) fn climb_through(trajectory: &[Sample], height: f64) -> Option<(usize, f64)> {
+    let i = trajectory.iter().position(|s| s.h_m >= height)?;
     if i == 0 {
-        return Some(trajectory[0].v_m_s);
+        return Some((0, 0.0));
     }
     let (a, b) = (&trajectory[i - 1], &trajectory[i]);
     let dt = b.time_s - a.time_s;
-    if dt <= 0.0 {
-        return Some(b.v_m_s);
-    }
     let h = |tau: f64| hermite(a.h_m, a.v_m_s, b.h_m, b.v_m_s, dt, tau);
     let (mut lo, mut hi) = (0.0, dt);
     for _ in 0..100 {
@@ -46,14 +50,32 @@ pub fn rail_exit_velocity_m_s(trajectory: &[Sample], rail_m: f64) -> Option<f64>
         if mid <= lo || mid >= hi {
             break;
         }
-        if h(mid) < rail_m {
+        if h(mid) < height {
             lo = mid;
         } else {
             hi = mid;
         }
     }
-    let tau = 0.5 * (lo + hi);
-    Some(hermite(a.v_m_s, a.a_m_s2, b.v_m_s, b.a_m_s2, dt, tau))
+    Some((i, 0.5 * (lo + hi)))
+}
+
+/// The velocity at which the rocket has climbed `rail_m` above the pad, m/s: the first node
+/// pair that brackets the height, interpolated as in the module docs ([`climb_through`]).
+/// `None` if the flight never climbs that high (or `rail_m` is not above 0).
+#[must_use]
+pub fn rail_exit_velocity_m_s(trajectory: &[Sample], rail_m: f64) -> Option<f64> {
+    if rail_m <= 0.0 {
+        return None;
+    }
+    let (i, tau) = climb_through(trajectory, rail_m)?;
+    if i == 0 {
+        return Some(trajectory[0].v_m_s);
+    }
+    let (a, b) = (&trajectory[i - 1], &trajectory[i]);
+    if b.time_s - a.time_s <= 0.0 {
+        return Some(b.v_m_s);
+    }
+    Some(state_between(a, b, tau).1)
 }
 
 /// The largest acceleration at a node of the trajectory, m/s^2 (0 for an empty one). Every
