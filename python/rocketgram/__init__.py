@@ -17,6 +17,7 @@ Examples
 """
 
 from rocketgram._core import (
+    DEFAULT_GRID_POINTS,
     FLAG_HIGH_MACH,
     FLAG_LOW_THRUST_TO_WEIGHT,
     FLAG_NO_LIFTOFF,
@@ -75,6 +76,7 @@ from rocketgram.exceptions import (
 from rocketgram.flights import Flights, flights
 
 __all__ = [
+    "DEFAULT_GRID_POINTS",
     "FLAG_HIGH_MACH",
     "FLAG_LOW_THRUST_TO_WEIGHT",
     "FLAG_NO_LIFTOFF",

@@ -17,6 +17,7 @@ _Gravity: TypeAlias = Literal["constant", "inverse_square"]
 _Scale: TypeAlias = Literal["log", "linear"]
 
 __all__ = [
+    "DEFAULT_GRID_POINTS",
     "FLAG_HIGH_MACH",
     "FLAG_LOW_THRUST_TO_WEIGHT",
     "FLAG_NO_LIFTOFF",
@@ -77,6 +78,8 @@ __version__: str
 FLAG_LOW_THRUST_TO_WEIGHT: int
 FLAG_HIGH_MACH: int
 FLAG_NO_LIFTOFF: int
+#: Grid points per axis of a chart by default (``grid=``, ``--grid``).
+DEFAULT_GRID_POINTS: int
 
 class RocketgramError(Exception): ...
 
@@ -578,7 +581,7 @@ def write_nomograms(
     motors: Sequence[str] = ...,
     manufacturer: str | None = None,
     impulse_class: str | None = None,
-    grid: int = 64,
+    grid: int = ...,
     threads: int | None = None,
     extra_apogee: Sequence[float] = ...,
     delay_tolerance: float = 1.0,

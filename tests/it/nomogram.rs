@@ -6,8 +6,9 @@
 #![allow(clippy::unwrap_used)]
 
 use rocketgram_core::nomogram::{
-    FLAG_HIGH_MACH, FLAG_LOW_THRUST_TO_WEIGHT, FLAG_NO_LIFTOFF, LevelLine, MAX_CREDIBLE_MACH,
-    MIN_THRUST_TO_WEIGHT, Nomogram, NomogramOptions, Quantity, nomogram, surfaces,
+    DEFAULT_GRID_POINTS, FLAG_HIGH_MACH, FLAG_LOW_THRUST_TO_WEIGHT, FLAG_NO_LIFTOFF, LevelLine,
+    MAX_CREDIBLE_MACH, MIN_THRUST_TO_WEIGHT, Nomogram, NomogramOptions, Quantity, nomogram,
+    surfaces,
 };
 use rocketgram_core::{
     FlightConfig, FlightModel, FlightStatus, ImpulseClass, LaunchSite, Model, Motor,
@@ -223,7 +224,7 @@ fn j350w_surfaces_best_masses_and_delays() {
     let n: Nomogram = nomogram(&m, &fm, &opts).unwrap();
     let s = &n.surfaces;
     let (nx, ny) = (s.mass.points, s.k.points);
-    assert_eq!((nx, ny), (64, 64));
+    assert_eq!((nx, ny), (DEFAULT_GRID_POINTS, DEFAULT_GRID_POINTS));
 
     // physics.md §5: for fixed mass, h_S and t_S fall as K grows.
     for i in 0..nx {
@@ -323,8 +324,8 @@ fn short_burning_motors_keep_their_lines_within_fidelity() {
 
 /// The `nomogram` bench's problem (`cases::nomogram_case`: J350W, `atmosphere`, default
 /// options) exactly as the bench computes it: every apogee, apex-time and delay line sits on
-/// the true surface ([`check_line`]), and its surfaces are the `surface` bench's 64 x 64
-/// `atmosphere` grid, which the next test checks point by point.
+/// the true surface ([`check_line`]), and its surfaces are the `surface` bench's `atmosphere`
+/// grid at the default size, whose 64 x 64 version the next test checks point by point.
 #[test]
 fn nomogram_bench_problem_sits_on_the_true_surface() {
     let cat = catalog::shared();
@@ -416,3 +417,33 @@ const GRID_BOUND: f64 = 1e-6;
 
 /// Liftoff thrust-to-weight below which the `surface` bench grid is held to 1e-7.
 const LIGHT_TTW: f64 = 20.0;
+
+/// A line meeting the chart's edge twice within one grid cell (the narrow foot of an arch in
+/// the corner of lightest mass and lowest `K`, at a level close to the chart's highest value)
+/// keeps both feet: no open piece ends where it starts, and every line stays on the true
+/// surface. The catalogue's cases at the default grid, found over all AeroTech charts, where
+/// both ends of such a piece had refined onto the same foot before `contour::separate_ends`.
+#[test]
+fn arches_meeting_the_edge_within_one_cell_keep_both_feet() {
+    let cat = catalog::shared();
+    for designation in ["J520W", "J250FJ", "HP-G75M"] {
+        let (m, _) = catalog::motor(cat, "AeroTech", designation).unwrap();
+        let fm = model(&m);
+        let n = nomogram(&m, &fm, &NomogramOptions::default()).unwrap();
+        for line in n.apogee_lines.iter().chain(&n.apex_time_lines) {
+            for p in line.pieces.iter().filter(|p| !p.closed) {
+                let (a, b) = (p.support[0], p.support[p.support.len() - 1]);
+                let apart = ((a[0] - b[0]) / a[0])
+                    .abs()
+                    .max(((a[1] - b[1]) / a[1]).abs());
+                assert!(
+                    apart > 1e-6,
+                    "{designation}: {:?} = {}: an open piece ends where it starts, at {a:?}",
+                    line.quantity,
+                    line.target
+                );
+            }
+            check_line(&fm, line, designation);
+        }
+    }
+}

@@ -221,6 +221,22 @@ def test_surface_axes_are_the_nomogram_axes(j350w: rocketgram.Motor) -> None:
         rocketgram.nomogram(j350w, grid=8, extra_apogee=[-3.0])
 
 
+def test_default_grid_is_the_clis(j350w: rocketgram.Motor) -> None:
+    """The default grid has one home (core's nomogram::DEFAULT_GRID_POINTS): surface() uses it
+    and the CLI's ``--grid`` shows it as its default."""
+    n = rocketgram.DEFAULT_GRID_POINTS
+    s = rocketgram.surface(j350w)
+    assert s.apogee_m.shape == (n, n) == (len(s.mass_kg), len(s.k_kg_m))
+    exe = cli_binary()
+    if exe is None:
+        pytest.skip("rocketgram CLI not built (cargo build -p rocketgram-cli)")
+    out = subprocess.run(
+        [str(exe), "nomograms", "--help"], capture_output=True, text=True, check=True
+    ).stdout
+    grid_help = out[out.index("--grid") :].split("--threads")[0]
+    assert f"[default: {n}]" in grid_help
+
+
 def test_delay_texts(catalog: rocketgram.Catalog, j350w: rocketgram.Motor) -> None:
     # The J350W's catalogue delays are "4,6,8,10,12,14" (ThrustCurve.org metadata).
     assert j350w.delays_s == [4.0, 6.0, 8.0, 10.0, 12.0, 14.0] and not j350w.plugged

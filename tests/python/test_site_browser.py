@@ -231,8 +231,15 @@ def test_readout_within_stated_error(desktop: Any, site: Path, results: Any) -> 
     open_index(desktop, site)
     records = list(results)
     errors = measure(desktop, records, list(range(len(records))))
+    cells = {
+        r.designation: (len(r.nomogram.surfaces.mass_kg) - 1)
+        * (len(r.nomogram.surfaces.k_kg_m) - 1)
+        for r in records
+    }
     for e in errors:
-        assert e.points > 3000, e
+        # Measured over most of the chart: more centres than half the cells of the record's
+        # grid (the edge cells are halved; no-liftoff regions have no centres).
+        assert e.points > cells[e.designation] / 2, e
         assert e.apogee_rel < BOUND_H, e
         assert e.apex_time_s < BOUND_T, e
     l400 = next(e for e in errors if e.designation == "L400W")

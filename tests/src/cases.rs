@@ -477,7 +477,7 @@ pub fn surface_case(cat: &Catalog, model: Model, n: usize) -> Result<SurfaceCase
 }
 
 /// The problem of the `nomogram` bench: [`MEDIUM`]'s full nomogram under `atmosphere` with the
-/// default options (64 x 64 grid on the default ranges, default lines).
+/// default options (`DEFAULT_GRID_POINTS` per axis on the default ranges, default lines).
 #[derive(Debug, Clone)]
 pub struct NomogramCase {
     /// The motor.

@@ -468,6 +468,47 @@ fn refine_along(
     }
 }
 
+/// Where both end points of an open piece refined onto the same point (a line meeting the
+/// chart's edge twice within a cell, the narrow foot of an arch, where the secant steps of one
+/// end reach the other end's root), searches the end that moved farther from its seed again by
+/// bracketing alone, on each side of its seed in turn, for a root apart from the other end
+/// (farther than `apart`, which is far more than the root finder's tolerance); without one it
+/// is left out. Test
+/// `arch_with_both_feet_in_one_edge_cell_keeps_both_feet`.
+fn separate_ends(
+    ev: &Evaluator<'_>,
+    target: f64,
+    tol: f64,
+    jobs: &[Refinement],
+    refined: &mut [Option<Point>],
+    apart: f64,
+) {
+    let (Some(&Some(a)), Some(&Some(b))) = (refined.first(), refined.last()) else {
+        return;
+    };
+    let distance = |p: Point, q: Point| (p[0] - q[0]).hypot(p[1] - q[1]);
+    if refined.len() < 2 || distance(a, b) > apart {
+        return;
+    }
+    let last = refined.len() - 1;
+    let (end, other) = if distance(a, jobs[0].ray.p) > distance(b, jobs[last].ray.p) {
+        (0, b)
+    } else {
+        (last, a)
+    };
+    let job = jobs[end];
+    let f = |x: f64, y: f64| ev.value(x, y);
+    refined[end] = [1.0, -1.0].into_iter().find_map(|side| {
+        let mut one_sided = Refinement {
+            ray: Ray::new(job.ray.p, job.ray.dir.map(|d| side * d), job.ray.max_reach),
+            slope: None,
+            ..job
+        };
+        one_sided.ray.back = 0.0;
+        refine_along(&f, target, tol, &one_sided).filter(|&q| distance(q, other) > apart)
+    });
+}
+
 /// Direction along the chart edge on which boundary point `p` lies (None if not on an edge).
 fn boundary_direction(p: Point) -> Option<Point> {
     const EPS: f64 = 1e-12;
@@ -732,8 +773,12 @@ pub fn trace_level_batched(
                 Refinement::new(p, dir, (cell / 16.0, 0.5 * cell), slope)
             })
             .collect();
+        let mut refined = ev.refine(target, tol, &jobs);
+        if !closed {
+            separate_ends(&ev, target, tol, &jobs, &mut refined, 1e-6 * cell);
+        }
         let mut support: Vec<Point> = Vec::with_capacity(n_support);
-        for q in ev.refine(target, tol, &jobs).into_iter().flatten() {
+        for q in refined.into_iter().flatten() {
             // Drop points that refined onto (almost) the same spot as their predecessor.
             let far_enough = support
                 .last()

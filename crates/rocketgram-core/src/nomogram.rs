@@ -61,8 +61,8 @@ pub struct NomogramOptions {
 impl Default for NomogramOptions {
     fn default() -> Self {
         Self {
-            mass_points: 64,
-            k_points: 64,
+            mass_points: DEFAULT_GRID_POINTS,
+            k_points: DEFAULT_GRID_POINTS,
             mass_range_kg: None,
             k_range_kg_m: None,
             k_scale: Scale::Log,
@@ -76,6 +76,15 @@ impl Default for NomogramOptions {
         }
     }
 }
+
+/// Grid points per axis of a nomogram by default. The grid seeds the tracer, whose lines are
+/// refined on the true surface, and carries the web page's readout, interpolated between its
+/// nodes within `rocketgram.site.INTERPOLATION_BOUND` (0.5 % apogee, 0.05 s apex time) over
+/// every AeroTech motor (`benches/site_interpolation.py`; asserted by
+/// `test_site_browser.py::test_readout_within_stated_error`). Coarser grids meet that bound
+/// too (48: 0.20 %, 0.024 s) but seed the flat arches of levels near a chart's highest value
+/// less well (`benches/README.md`).
+pub const DEFAULT_GRID_POINTS: usize = 64;
 
 /// Grid points per axis a nomogram may have.
 pub const GRID_POINTS: std::ops::RangeInclusive<usize> = 2..=1024;

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rocketgram_core::ImpulseClass;
-use rocketgram_core::nomogram::NomogramOptions;
+use rocketgram_core::nomogram::{DEFAULT_GRID_POINTS, NomogramOptions};
 use rocketgram_io::batch::{BatchReport, BatchSetup, write_nomograms as run_batch};
 use rocketgram_io::catalog::Filter;
 
@@ -99,7 +99,7 @@ impl PyBatchReport {
 ///     The results file cannot be written.
 #[pyfunction]
 #[pyo3(signature = (catalog, path, *, motors = Vec::new(), manufacturer = None,
-    impulse_class = None, grid = 64, threads = None, extra_apogee = Vec::new(),
+    impulse_class = None, grid = DEFAULT_GRID_POINTS, threads = None, extra_apogee = Vec::new(),
     delay_tolerance = 1.0, progress = None, **settings))]
 #[allow(clippy::too_many_arguments)] // the keyword arguments of the Python function
 pub fn write_nomograms(

@@ -55,7 +55,9 @@ mod _core {
     use super::units::{parse_diameter, parse_length, parse_mass};
 
     use super::*;
-    use rocketgram_core::nomogram::{FLAG_HIGH_MACH, FLAG_LOW_THRUST_TO_WEIGHT, FLAG_NO_LIFTOFF};
+    use rocketgram_core::nomogram::{
+        DEFAULT_GRID_POINTS, FLAG_HIGH_MACH, FLAG_LOW_THRUST_TO_WEIGHT, FLAG_NO_LIFTOFF,
+    };
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -66,6 +68,7 @@ mod _core {
         m.add("FLAG_LOW_THRUST_TO_WEIGHT", FLAG_LOW_THRUST_TO_WEIGHT)?;
         m.add("FLAG_HIGH_MACH", FLAG_HIGH_MACH)?;
         m.add("FLAG_NO_LIFTOFF", FLAG_NO_LIFTOFF)?;
+        m.add("DEFAULT_GRID_POINTS", DEFAULT_GRID_POINTS)?;
         error::register(m)
     }
 }

@@ -5,8 +5,9 @@ use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rocketgram_core::nomogram::{
-    self as core_nomogram, BestMass, DelayLine, FLAG_HIGH_MACH, FLAG_LOW_THRUST_TO_WEIGHT,
-    FLAG_NO_LIFTOFF, LevelLine, LinePiece, NomogramOptions, Quantity, Surfaces,
+    self as core_nomogram, BestMass, DEFAULT_GRID_POINTS, DelayLine, FLAG_HIGH_MACH,
+    FLAG_LOW_THRUST_TO_WEIGHT, FLAG_NO_LIFTOFF, LevelLine, LinePiece, NomogramOptions, Quantity,
+    Surfaces,
 };
 use rocketgram_core::{FlightModel, Named};
 
@@ -357,7 +358,8 @@ pub(crate) fn chart_options(
     k_range: Option<(f64, f64)>,
     k_scale: &str,
 ) -> PyResult<NomogramOptions> {
-    let (mass_points, k_points) = grid.map_or(Ok((64, 64)), grid_of)?;
+    let (mass_points, k_points) =
+        grid.map_or(Ok((DEFAULT_GRID_POINTS, DEFAULT_GRID_POINTS)), grid_of)?;
     Ok(NomogramOptions {
         mass_points,
         k_points,

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from rocketgram._core import (
+    DEFAULT_GRID_POINTS,
     FLAG_NO_LIFTOFF,
     LevelLine,
     NomogramRecord,
@@ -44,7 +45,7 @@ NO_VALUE = 65_535
 
 #: The stated error of the page's readout (assets/surface.js) against the engine, over the
 #: flying region (grid cells whose four corners lift off) of every AeroTech motor at the
-#: records' default 64 x 64 grid: relative in apogee, absolute in time to apogee (s).
+#: records' default grid (``DEFAULT_GRID_POINTS`` per axis): relative in apogee, absolute in time to apogee (s).
 #: Measured by benches/site_interpolation.py (numbers in benches/README.md); asserted by
 #: tests/python/test_site_browser.py::test_readout_within_stated_error.
 INTERPOLATION_BOUND = {"apogee_rel": 0.005, "apex_time_s": 0.05}
@@ -487,12 +488,12 @@ def _rocket_form(open_: bool) -> str:
 
 
 def _bound_text() -> str:
-    b = INTERPOLATION_BOUND
+    b, n = INTERPOLATION_BOUND, DEFAULT_GRID_POINTS
     return (
-        f"Readouts are interpolated from the chart's 64 × 64 grid (bicubic in the chart's "
+        f"Readouts are interpolated from each chart's grid (bicubic in the chart's "
         f"coordinates): within {b['apogee_rel'] * 100:g} % of the engine's apogee and "
         f"{b['apex_time_s']:g} s of its time to apogee wherever the rocket flies, measured "
-        f"over every AeroTech motor."
+        f"over every AeroTech motor at the default {n} × {n} grid."
     )
 
 

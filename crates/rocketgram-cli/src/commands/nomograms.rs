@@ -13,7 +13,7 @@ use std::sync::atomic::Ordering;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rocketgram_core::ImpulseClass;
-use rocketgram_core::nomogram::NomogramOptions;
+use rocketgram_core::nomogram::{DEFAULT_GRID_POINTS, NomogramOptions};
 use rocketgram_io::batch::{BatchSetup, MotorResult, write_nomograms};
 use rocketgram_io::catalog::{CatalogMotor, Filter};
 use serde::Serialize;
@@ -42,7 +42,7 @@ pub struct NomogramsArgs {
     #[command(flatten)]
     pub setup: SetupArgs,
     /// Grid points along each axis (mass and K)
-    #[arg(long, value_name = "N", default_value = "64", value_parser = grid_points)]
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_GRID_POINTS, value_parser = grid_points)]
     pub grid: usize,
     #[arg(long, value_name = "N", value_parser = threads, help = threads_help())]
     pub threads: Option<usize>,
