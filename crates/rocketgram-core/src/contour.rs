@@ -19,7 +19,7 @@ use std::collections::HashMap;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::spline::{Bezier, Point, bezier_spline};
+use crate::spline::{Bezier, Point, bezier_spline, distance};
 
 /// Values of a surface on a regular grid over the unit square.
 ///
@@ -351,6 +351,14 @@ impl Ray {
         }
     }
 
+    /// The ray from `p` along `dir` only (nothing behind `p`).
+    fn forward_only(p: Point, dir: Point, max_reach: f64) -> Self {
+        Self {
+            back: 0.0,
+            ..Self::new(p, dir, max_reach)
+        }
+    }
+
     fn at(&self, l: f64) -> Point {
         [self.p[0] + l * self.dir[0], self.p[1] + l * self.dir[1]]
     }
@@ -473,8 +481,8 @@ fn refine_along(
 /// end reach the other end's root), searches the end that moved farther from its seed again by
 /// bracketing alone, on each side of its seed in turn, for a root apart from the other end
 /// (farther than `apart`, which is far more than the root finder's tolerance); without one it
-/// is left out. Test
-/// `arch_with_both_feet_in_one_edge_cell_keeps_both_feet`.
+/// is left out. Test `nomogram::arches_meeting_the_edge_within_one_cell_keep_both_feet`
+/// (tests/it).
 fn separate_ends(
     ev: &Evaluator<'_>,
     target: f64,
@@ -483,14 +491,13 @@ fn separate_ends(
     refined: &mut [Option<Point>],
     apart: f64,
 ) {
-    let (Some(&Some(a)), Some(&Some(b))) = (refined.first(), refined.last()) else {
+    let last = refined.len().saturating_sub(1);
+    let (Some(&Some(a)), Some(&Some(b))) = (refined.first(), refined.get(last)) else {
         return;
     };
-    let distance = |p: Point, q: Point| (p[0] - q[0]).hypot(p[1] - q[1]);
-    if refined.len() < 2 || distance(a, b) > apart {
+    if last == 0 || distance(a, b) > apart {
         return;
     }
-    let last = refined.len() - 1;
     let (end, other) = if distance(a, jobs[0].ray.p) > distance(b, jobs[last].ray.p) {
         (0, b)
     } else {
@@ -499,12 +506,11 @@ fn separate_ends(
     let job = jobs[end];
     let f = |x: f64, y: f64| ev.value(x, y);
     refined[end] = [1.0, -1.0].into_iter().find_map(|side| {
-        let mut one_sided = Refinement {
-            ray: Ray::new(job.ray.p, job.ray.dir.map(|d| side * d), job.ray.max_reach),
+        let one_sided = Refinement {
+            ray: Ray::forward_only(job.ray.p, job.ray.dir.map(|d| side * d), job.ray.max_reach),
             slope: None,
             ..job
         };
-        one_sided.ray.back = 0.0;
         refine_along(&f, target, tol, &one_sided).filter(|&q| distance(q, other) > apart)
     });
 }
@@ -525,7 +531,7 @@ fn boundary_direction(p: Point) -> Option<Point> {
 fn resample(line: &[Point], n: usize) -> Vec<(Point, Point)> {
     let mut cum = vec![0.0];
     for w in line.windows(2) {
-        let d = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+        let d = distance(w[0], w[1]);
         cum.push(cum[cum.len() - 1] + d);
     }
     let total = cum[cum.len() - 1];
@@ -661,7 +667,7 @@ fn fit_adaptively(
                     return None;
                 }
                 let (a, b) = (support[i], support[i + 1]);
-                let chord = (b[0] - a[0]).hypot(b[1] - a[1]);
+                let chord = distance(a, b);
                 let normal = [-(b[1] - a[1]) / chord, (b[0] - a[0]) / chord];
                 let bezier_mid = seg.at(0.5);
                 let inside = |p: Point| (0.0..=1.0).contains(&p[0]) && (0.0..=1.0).contains(&p[1]);
@@ -693,8 +699,8 @@ fn fit_adaptively(
                 && let Some(q) = refine_along(&f, target, tol, job)
             {
                 let (a, b) = (support[i], support[i + 1]);
-                let chord = (b[0] - a[0]).hypot(b[1] - a[1]);
-                let apart = |p: Point| (q[0] - p[0]).hypot(q[1] - p[1]) > 1e-6 * chord;
+                let chord = distance(a, b);
+                let apart = |p: Point| distance(p, q) > 1e-6 * chord;
                 if apart(a) && apart(b) {
                     refined.push(q);
                     added += 1;
@@ -782,7 +788,7 @@ pub fn trace_level_batched(
             // Drop points that refined onto (almost) the same spot as their predecessor.
             let far_enough = support
                 .last()
-                .is_none_or(|l: &Point| (q[0] - l[0]).hypot(q[1] - l[1]) > 1e-9 * cell);
+                .is_none_or(|&l: &Point| distance(l, q) > 1e-9 * cell);
             if far_enough {
                 support.push(q);
             }
@@ -854,7 +860,7 @@ mod tests {
         let chords: Vec<f64> = piece
             .support
             .windows(2)
-            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+            .map(|w| distance(w[0], w[1]))
             .collect();
         let mean = chords.iter().sum::<f64>() / chords.len() as f64;
         assert!(chords.iter().all(|c| (c / mean - 1.0).abs() < 0.05));

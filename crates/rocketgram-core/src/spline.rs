@@ -20,6 +20,12 @@ use crate::error::{Error, Result};
 /// A point of the plane (plot coordinates).
 pub type Point = [f64; 2];
 
+/// The Euclidean distance from `a` to `b`.
+#[must_use]
+pub(crate) fn distance(a: Point, b: Point) -> f64 {
+    (b[0] - a[0]).hypot(b[1] - a[1])
+}
+
 /// One cubic Bézier segment: start, two control points, end.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Bezier {
@@ -163,7 +169,7 @@ pub fn bezier_spline(points: &[Point]) -> Result<Vec<Bezier>> {
     let mut s = 0.0;
     params.push(s);
     for (i, w) in points.windows(2).enumerate() {
-        let chord = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+        let chord = distance(w[0], w[1]);
         if chord <= 0.0 {
             return Err(Error::InvalidSpline {
                 reason: format!("support points {i} and {} coincide", i + 1),
